@@ -67,6 +67,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 from scipy.interpolate import CubicSpline
 from scipy.special import elliprd, elliprf
 
@@ -348,6 +349,74 @@ def _check_force(N):
     return N
 
 
+@njit(cache=True)
+def _fast_kernel(A, B, Estar, N, table_h, table_c, u_max, a, b, delta, p0, C_H, stiffness,
+                 ellipticity, clamped):
+    """:func:`hertz_fast` per patch in one pass (no array temporaries).
+
+    The same operations in the same order as :func:`_geometry` (``fast=True``)
+    and :func:`_patch`, so that the results equal theirs (checked in
+    tests/contact/test_hertz.py).  ``Estar`` and ``N`` have one entry or one
+    per patch; every other array has one per patch.
+    """
+    n_seg = table_c.shape[0]
+    inv_h = 1.0 / table_h
+    one_e = Estar.size == 1
+    one_n = N.size == 1
+    for k in range(A.size):
+        Ak = A[k]
+        Bk = B[k]
+        floor = max(CURVATURE_FLOOR, max(Ak, Bk) / MAX_CURVATURE_RATIO)
+        Ac = max(Ak, floor)
+        Bc = max(Bk, floor)
+        clamped[k] = (Ac != Ak) or (Bc != Bk)
+        lnr = np.log(Bc) - np.log(Ac)
+        u = min(abs(lnr), u_max)
+        s = u * inv_h
+        i = min(int(s), n_seg - 1)
+        x = (s - i) * table_h
+        ln_m = ((table_c[i, 0, 0] * x + table_c[i, 1, 0]) * x + table_c[i, 2, 0]) * x \
+            + table_c[i, 3, 0]
+        ln_g = ((table_c[i, 0, 1] * x + table_c[i, 1, 1]) * x + table_c[i, 2, 1]) * x \
+            + table_c[i, 3, 1]
+        ln_d = ((table_c[i, 0, 2] * x + table_c[i, 1, 2]) * x + table_c[i, 2, 2]) * x \
+            + table_c[i, 3, 2]
+        mH = np.exp(ln_m)
+        g = np.exp(ln_g)
+        d = np.exp(ln_d)
+        if lnr >= 0:
+            fx = 1.0
+            fy = g
+        else:
+            fx = g
+            fy = 1.0
+        S = Ac + Bc
+        es = Estar[0] if one_e else Estar[k]
+        Nk = N[0] if one_n else N[k]
+        Q = np.cbrt(3.0 * Nk / (4.0 * es * S))
+        ak = mH * fx * Q
+        bk = mH * fy * Q
+        dk = d * S * Q * Q
+        ch = 4.0 * es / (3.0 * d**1.5 * np.sqrt(S))
+        area = np.pi * ak * bk
+        a[k] = ak
+        b[k] = bk
+        delta[k] = dk
+        p0[k] = 1.5 * Nk / area if area > 0 else 0.0
+        C_H[k] = ch
+        stiffness[k] = 1.5 * ch * np.sqrt(dk)
+        ellipticity[k] = fx / fy
+
+
+def _flat(v, shape, *, single=False):
+    """``v`` as a 1-D array of one entry per element of ``shape`` (a copy only
+    where broadcasting needs one), or with ``single`` of one entry if ``v``
+    holds a single value."""
+    if single and v.size == 1:
+        return v.reshape(1)
+    return np.ascontiguousarray(np.broadcast_to(v, shape)).reshape(-1)
+
+
 def hertz_exact(A, B, N, E=STEEL_E, nu=STEEL_NU):
     """Hertz contact ellipses with exact elliptic integrals.
 
@@ -388,8 +457,26 @@ def hertz_fast(A, B, N, E=STEEL_E, nu=STEEL_NU):
     1e-9 (measured about 3e-11), asserted in tests/contact/test_hertz.py.
     """
     N = _check_force(N)
-    geom = _geometry(A, B, E, nu, fast=True)
-    return _patch(*geom, N)
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ContactError("curvature sums A, B must be finite (got NaN or inf)")
+    E = np.asarray(E, dtype=float)
+    nu = np.asarray(nu, dtype=float)
+    _check_material(E, nu)
+    Estar = E / (2.0 * (1.0 - nu * nu))
+    shape = np.broadcast_shapes(A.shape, B.shape, N.shape, Estar.shape)
+    # one fused pass over the patches: the numpy path (_geometry, _patch) made
+    # some 40 temporaries per patch array and was memory bound
+    out = [np.empty(shape) for _ in range(7)]
+    clamped = np.empty(shape, dtype=bool)
+    _fast_kernel(_flat(A, shape), _flat(B, shape), _flat(Estar, shape, single=True),
+                 _flat(N, shape, single=True),
+                 _TABLE_H, _TABLE_C, _U_MAX, *(v.reshape(-1) for v in out),
+                 clamped.reshape(-1))
+    a, b, delta, p0, C_H, stiffness, ellipticity = out
+    return HertzPatch(a=a, b=b, delta=delta, p0=p0, C_H=C_H, stiffness=stiffness,
+                      ellipticity=ellipticity, clamped=clamped)
 
 
 def hertz_constant(A, B, E=STEEL_E, nu=STEEL_NU, *, fast=False):

@@ -65,6 +65,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 from scipy.interpolate import PchipInterpolator
 
 from simcore.errors import ContactError
@@ -188,14 +189,50 @@ def _asymptotes_narrow_y(g, nu, c33_edge):
     return np.stack([c11, c22, c23, c33], axis=-1)
 
 
+@njit(cache=True)
+def _exp_pchip_kernel(values, breaks, coef, out):
+    """``out[k] = exp(spline(values[k]))`` where ``values[k]`` lies within the
+    breaks; other rows are left alone.
+
+    The piecewise polynomial (breaks, coef (4, n - 1, m)) is evaluated as
+    scipy's ``PPoly`` does (interval closed on the left, the last one also
+    on the right; ascending powers summed), so the result equals
+    ``np.exp(spline(values))`` (tested in tests/contact/test_kalker.py).
+    """
+    lo = breaks[0]
+    hi = breaks[-1]
+    n_int = breaks.size - 1
+    order = coef.shape[0]
+    for k in range(values.size):
+        v = values[k]
+        if not (lo <= v <= hi):
+            continue
+        if v == hi:
+            i = n_int - 1
+        else:
+            i = np.searchsorted(breaks, v, side="right") - 1
+        s = v - breaks[i]
+        for j in range(coef.shape[2]):
+            res = 0.0
+            z = 1.0
+            for kp in range(order):
+                res = res + coef[order - kp - 1, i, j] * z
+                if kp < order - 1:
+                    z *= s
+            out[k, j] = np.exp(res)
+
+
 def _coefficients_one_nu(ln_aob, nu: float):
     """(..., 4) coefficients for one scalar nu."""
     nodes, spline = _table_at_nu(nu)
     out = np.empty(ln_aob.shape + (4,))
     lo, hi = _LN_NODES[0], _LN_NODES[-1]
-    inside = (ln_aob >= lo) & (ln_aob <= hi)
-    if np.any(inside):
-        out[inside] = np.exp(spline(ln_aob[inside]))
+    # inside the table: one fused pass (scipy's PPoly call, np.exp and the
+    # masked copies made the coefficients a third of a Polach evaluation)
+    _exp_pchip_kernel(np.ascontiguousarray(ln_aob).reshape(-1), spline.x,
+                      np.ascontiguousarray(spline.c.reshape(spline.c.shape[0],
+                                                            spline.c.shape[1], -1)),
+                      out.reshape(-1, 4))
     small = ln_aob < lo  # a/b < 0.1
     if np.any(small):
         g = np.exp(ln_aob[small])

@@ -52,6 +52,7 @@ from __future__ import annotations
 from types import MappingProxyType
 
 import numpy as np
+from numba import njit
 
 from simcore.contact.kalker import CreepResult, kalker_coefficients
 from simcore.errors import ContactError
@@ -138,6 +139,31 @@ def polach(a, b, N, xi, eta, phi, V, mu0, G, nu, kA=1.0, kS=1.0, A=1.0, B=0.0):
     ContactError
         Invalid geometry, creepage or model parameters.
     """
+    shape, inputs, coefficients, params = _inputs(a, b, N, xi, eta, phi, V, mu0, G, nu, kA, kS,
+                                                  A, B)
+    # one fused pass over the patches; the array form (_polach_arrays, the
+    # reference it is tested against) made some 80 temporaries per patch array
+    out = [np.empty(shape) for _ in range(3)]
+    _polach_kernel(*(v.reshape(-1) for v in inputs),
+                   *(np.ascontiguousarray(c).reshape(-1) for c in coefficients),
+                   *(_flat(np.asarray(v, dtype=float), shape) for v in params),
+                   *(v.reshape(-1) for v in out))
+    return CreepResult(Fx=out[0], Fy=out[1], Mz=out[2])
+
+
+def _polach_reference(a, b, N, xi, eta, phi, V, mu0, G, nu, kA=1.0, kS=1.0, A=1.0, B=0.0):
+    """:func:`polach` by whole-array numpy operations (the reference of the
+    fused kernel in the tests)."""
+    _shape, inputs, coefficients, params = _inputs(a, b, N, xi, eta, phi, V, mu0, G, nu, kA, kS,
+                                                   A, B)
+    Fx, Fy, Mz = _polach_arrays(*inputs, *coefficients, *params)
+    return CreepResult(Fx=Fx, Fy=Fy, Mz=Mz)
+
+
+def _inputs(a, b, N, xi, eta, phi, V, mu0, G, nu, kA, kS, A, B):
+    """Checked and broadcast inputs: shape, (active, a, b, Q, s_x, s_y, psi)
+    with safe dummies where inactive, Kalker's (C11, C22, C23, C33) and the
+    parameters (V, mu0, G, kA, kS, A, B)."""
     _check_parameters(mu0, kA, kS, A, B, V)
     G = np.asarray(G, dtype=float)
     if np.any(~np.isfinite(G)) or np.any(G <= 0):
@@ -171,6 +197,75 @@ def polach(a, b, N, xi, eta, phi, V, mu0, G, nu, kA=1.0, kS=1.0, A=1.0, B=0.0):
     Q = np.where(active, N, 1.0)
 
     C11, C22, C23, C33 = kalker_coefficients(a_, b_, nu)
+    return (shape, (active, a_, b_, Q, sx, sy, psi), (C11, C22, C23, C33),
+            (V, mu0, G, kA, kS, A, B))
+
+
+def _flat(v, shape):
+    """One entry if ``v`` is a single value, else one per element of ``shape``."""
+    if v.size == 1:
+        return v.reshape(1)
+    return np.ascontiguousarray(np.broadcast_to(v, shape)).reshape(-1)
+
+
+@njit(cache=True)
+def _polach_kernel(active, a, b, Q, sx, sy, psi, C11, C22, C23, C33, V, mu0, G, kA, kS,
+                   A, B, Fx_out, Fy_out, Mz_out):
+    """:func:`_polach_arrays` per patch in one pass: the same operations in the
+    same order.  The parameters V .. B have one entry or one per patch."""
+    one_v, one_mu, one_g = V.size == 1, mu0.size == 1, G.size == 1
+    one_ka, one_ks, one_a, one_b = kA.size == 1, kS.size == 1, A.size == 1, B.size == 1
+    for k in range(a.size):
+        if not active[k]:
+            Fx_out[k] = 0.0
+            Fy_out[k] = 0.0
+            Mz_out[k] = 0.0
+            continue
+        Vk = V[0] if one_v else V[k]
+        mu0k = mu0[0] if one_mu else mu0[k]
+        Gk = G[0] if one_g else G[k]
+        kAk = kA[0] if one_ka else kA[k]
+        kSk = kS[0] if one_ks else kS[k]
+        Ak = A[0] if one_a else A[k]
+        Bk = B[0] if one_b else B[k]
+        a_, b_, Qk, x, y, p = a[k], b[k], Q[k], sx[k], sy[k], psi[k]
+        c11, c22, c23, c33 = C11[k], C22[k], C23[k], C33[k]
+        ab = a_ * b_
+        sab = np.sqrt(ab)
+        sy_spin = y + p * a_
+        syC = sy_spin if abs(sy_spin) > abs(y) else y
+        sC = np.hypot(x, syC)
+        s = np.hypot(x, y)
+        sC_safe = sC if sC > 0 else 1.0
+        cjj = np.hypot(c11 * x, c22 * y) / s if s > 0 else 0.0
+        mu = mu0k * ((1.0 - Ak) * np.exp(-Bk * (Vk * sC)) + Ak)
+        eps = np.pi * Gk * ab * cjj * sC / (4.0 * Qk * mu)
+        kS_eps = kSk * eps
+        atanc = np.arctan(kS_eps) / kS_eps if kS_eps > 0 else 1.0
+        kA_eps = kAk * eps
+        f = 0.5 * (kAk / (1.0 + kA_eps * kA_eps) + kSk * atanc)
+        lin = Gk * ab * cjj * f
+        Fx = -lin * x
+        Fy = -lin * y
+        KM = 1.0 + 6.3 * (1.0 - np.exp(-a_ / b_))
+        epsM = 8.0 * b_ * sab * Gk * c23 * abs(syC) / (3.0 * KM * Qk * mu)
+        d = 2.0 / (epsM * epsM + 1.0)
+        h = epsM * d * d * (d / 3.0 - 0.5) + (d * (2.0 - d)) ** 1.5 / 3.0
+        FyS = (9.0 / 16.0) * a_ * Qk * mu * KM * h
+        Fy = Fy - FyS * p / sC_safe
+        Fx_lin = -Gk * ab * c11 * x
+        Fy_lin = -Gk * ab * (c22 * y + sab * c23 * p)
+        Mz_lin = Gk * ab * sab * (c23 * y - sab * c33 * p)
+        F_lin = np.hypot(Fx_lin, Fy_lin)
+        ratio = np.hypot(Fx, Fy) / F_lin if F_lin > 0 else 1.0
+        Fx_out[k] = Fx
+        Fy_out[k] = Fy
+        Mz_out[k] = Mz_lin * ratio
+
+
+def _polach_arrays(active, a_, b_, Q, sx, sy, psi, C11, C22, C23, C33, V, mu0, G, kA, kS, A,
+                   B):
+    """The array form of the model (module docstring): (Fx, Fy, Mz)."""
     ab = a_ * b_
     sab = np.sqrt(ab)
 
@@ -209,5 +304,4 @@ def polach(a, b, N, xi, eta, phi, V, mu0, G, nu, kA=1.0, kS=1.0, A=1.0, B=0.0):
     Mz = Mz_lin * ratio
 
     zero = ~active
-    Fx, Fy, Mz = (np.where(zero, 0.0, v) for v in (Fx, Fy, Mz))
-    return CreepResult(Fx=Fx, Fy=Fy, Mz=Mz)
+    return tuple(np.where(zero, 0.0, v) for v in (Fx, Fy, Mz))

@@ -221,3 +221,28 @@ def test_youngs_modulus_from_shear_modulus():
     )
     with pytest.raises(ContactError):
         youngs_modulus(-1.0, 0.28)
+
+
+def test_fast_kernel_equals_the_array_form():
+    # hertz_fast runs one numba pass; the numpy assembly (_geometry, _patch)
+    # it replaced is the reference: bit-identical, clamped patches, N = 0,
+    # broadcasting and per-patch material included
+    from simcore.contact.hertz import _check_force, _geometry, _patch
+
+    rng = np.random.default_rng(5)
+    P = 3000
+    A = 1.0 / (2.0 * rng.uniform(0.38, 0.55, P))
+    B = rng.uniform(-1.0, 25.0, P)
+    B[::7] = rng.uniform(1e-9, 1e-3, B[::7].size)
+    N = rng.uniform(0.0, 1e5, P)
+    N[::11] = 0.0
+    cases = [(A, B, N, STEEL_E, STEEL_NU), (A[:5, None], B[None, :7], N[:7], STEEL_E, 0.3),
+             (0.5, 3.0, 1e4, STEEL_E, STEEL_NU), (A, 2.0, 5e4, np.full(P, STEEL_E), 0.25)]
+    for args in cases:
+        fast = hertz_fast(*args)
+        ref = _patch(*_geometry(*args[:2], *args[3:], fast=True), _check_force(args[2]))
+        for name in ("a", "b", "delta", "p0", "C_H", "stiffness", "ellipticity", "clamped"):
+            x, y = getattr(fast, name), getattr(ref, name)
+            assert x.shape == y.shape
+            np.testing.assert_array_equal(x, y)
+    assert hertz_fast(*cases[0]).clamped.any()

@@ -183,3 +183,20 @@ def test_bad_inputs_raise():
         linear_creep_forces(1e-3, 1e-3, 0.0, 0.0, 0.0, 0.0, 0.28)
     with pytest.raises(ContactError):
         linear_creep_forces(1e-3, 1e-3, np.inf, 0.0, 0.0, 8e10, 0.28)
+
+
+def test_fused_table_evaluation_equals_scipy_pchip():
+    # the numba evaluation of the PCHIP inside the table must equal scipy's
+    # PPoly (interval choice at the nodes included) followed by np.exp
+    from simcore.contact.kalker import _LN_NODES, _table_at_nu
+
+    rng = np.random.default_rng(3)
+    b = np.exp(rng.uniform(np.log(1e-4), np.log(1e-2), 5000))
+    a = np.exp(rng.uniform(np.log(1e-4), np.log(1e-2), 5000))
+    a[:19] = TABLE_A_OVER_B * b[:19]  # on the nodes
+    ln = np.log(a) - np.log(b)
+    inside = (ln >= _LN_NODES[0]) & (ln <= _LN_NODES[-1])
+    assert 1000 < np.count_nonzero(inside) < ln.size  # both branches reached
+    for nu in (0.0, 0.28, 0.5):
+        got = np.stack(kalker_coefficients(a, b, nu), axis=-1)
+        np.testing.assert_array_equal(got[inside], np.exp(_table_at_nu(nu)[1](ln[inside])))

@@ -122,3 +122,38 @@ def test_bad_parameters_raise():
         _polach(np.nan, 0, 0)
     with pytest.raises(ContactError):
         polach(-1e-3, 4e-3, N, 0, 0, 0, V, MU, G, NU)
+
+
+def test_fused_kernel_equals_the_array_form():
+    # the numba pass and the numpy reference make the same operations in the
+    # same order: bit-identical, also with per-patch parameters, broadcasting
+    # and inactive patches (zero a or N)
+    from simcore.contact.polach import _polach_reference
+
+    rng = np.random.default_rng(7)
+    P = 2000
+    a = rng.uniform(0.0, 8e-3, P)
+    a[::13] = 0.0
+    b = rng.uniform(1e-4, 8e-3, P)
+    load = rng.uniform(0.0, 1e5, P)
+    load[::17] = 0.0
+    xi, eta, phi = (rng.uniform(-1e-2, 1e-2, P) for _ in range(3))
+    xi[::5] = 0.0
+    eta[::5] = 0.0
+    dry = {k: v for k, v in POLACH_DRY.items() if k != "mu0"}
+    wet = {k: v for k, v in POLACH_WET.items() if k != "mu0"}
+    cases = [
+        ((a, b, load, xi, eta, 100 * phi, V, MU, G, NU), dry),
+        ((a, b, load, xi, eta, phi, rng.uniform(0, 30, P), rng.uniform(0.1, 0.6, P), G,
+          rng.choice([0.25, 0.28], P)), {}),
+        ((a[:4, None], b[None, :6], load[:6], xi[:6], eta[:6], phi[:6], V, MU, G, NU),
+         wet),
+        ((4e-3, 3e-3, 5e4, 1e-3, -2e-3, 0.5, V, MU, G, NU), {}),
+    ]
+    for args, kw in cases:
+        fused, ref = polach(*args, **kw), _polach_reference(*args, **kw)
+        for name in ("Fx", "Fy", "Mz"):
+            x, y = getattr(fused, name), getattr(ref, name)
+            assert x.shape == y.shape
+            np.testing.assert_array_equal(x, y)
+    assert np.count_nonzero(fused.Fx) > 0  # the cases do reach the law
