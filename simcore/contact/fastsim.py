@@ -102,6 +102,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from simcore.contact.kalker import kalker_coefficients
 from simcore.errors import ContactError
@@ -449,23 +450,6 @@ def _march(v, L, c, aj, y, dy, amp, active, nx, template, out, xc=None):
     L1, L2, L3 = L
     _eta_t, xi_t, _strip, cell, step, x_mean = template
     dxj = (2.0 / nx) * aj
-    bound_strip = v["mu"][:, None] * amp  # (C, ny); times cell[i]
-
-    xi_c, eta_c, phi_c = v["xi"][:, None], v["eta"][:, None], v["phi"][:, None]
-    kx = (xi_c / L1[:, None] - phi_c * y / L3[:, None]) * dxj  # rigid increment per cell, x
-    ky0 = (eta_c / L2[:, None]) * dxj
-    if xc is not None:
-        ky0 = ky0 + (phi_c * xc / L3[:, None]) * dxj
-    ky1 = (phi_c / L3[:, None]) * aj * dxj
-
-    tx = np.zeros_like(aj)
-    ty = np.zeros_like(aj)
-    sum_tx = np.zeros_like(aj)
-    sum_ty = np.zeros_like(aj)
-    sum_xty = np.zeros_like(aj)  # sum of (x / a_j) * ty
-    mag = np.empty_like(aj)
-    tmp = np.empty_like(aj)
-    scale = np.empty_like(aj)
     distribution = out is not None
     if distribution:
         w_sum = np.abs(v["xi"]) + np.abs(v["eta"]) + c * np.abs(v["phi"])
@@ -477,59 +461,21 @@ def _march(v, L, c, aj, y, dy, amp, active, nx, template, out, xc=None):
         )
         with np.errstate(divide="ignore", invalid="ignore"):
             Ls_dx = np.where(dxj > 0, Ls[:, None] / np.where(dxj > 0, dxj, 1.0), 0.0)
-        n, ny = aj.shape
-        px = np.empty((nx, n, ny))
-        py = np.empty((nx, n, ny))
-        sx = np.empty((nx, n, ny))
-        sy = np.empty((nx, n, ny))
-        slip = np.empty((nx, n, ny), dtype=bool)
-
-    for i in range(nx):
-        if i == 0:
-            tx -= step[0] * kx
-            np.multiply(x_mean[0], ky1, out=tmp)
-            tmp += ky0
-            tmp *= step[0]
-        else:  # step 1: no multiplications by the step (bit-identical, fewer passes)
-            tx -= kx
-            np.multiply(x_mean[i], ky1, out=tmp)
-            tmp += ky0
-        ty -= tmp
-        np.multiply(tx, tx, out=mag)
-        np.multiply(ty, ty, out=tmp)
-        mag += tmp
-        np.sqrt(mag, out=mag)
-        mag += _TINY_TRACTION
-        np.multiply(bound_strip, cell[i], out=scale)
-        scale /= mag
-        np.minimum(scale, 1.0, out=scale)
-        if distribution:
-            # slip = L_s (tau - tau_trial) / step, with tau = scale * tau_trial
-            factor = (scale - 1.0) * Ls_dx / step[i]
-            np.multiply(factor, tx, out=sx[i])
-            np.multiply(factor, ty, out=sy[i])
-            np.less(scale, 1.0, out=slip[i])
-        tx *= scale
-        ty *= scale
-        sum_tx += tx
-        sum_ty += ty
-        np.multiply(xi_t[i], ty, out=tmp)
-        sum_xty += tmp
-        if distribution:
-            px[i] = tx
-            py[i] = ty
-
-    wdx = dxj * dy[:, None]  # cell area per strip
-    Fx = np.sum(sum_tx * wdx, axis=1)
-    Fy = np.sum(sum_ty * wdx, axis=1)
-    Mz = np.sum((aj * sum_xty - y * sum_tx) * wdx, axis=1)
-    if xc is not None:
-        Mz += np.sum(xc * sum_ty * wdx, axis=1)
-    zero = ~active
-    if np.any(zero):
-        Fx[zero] = 0.0
-        Fy[zero] = 0.0
-        Mz[zero] = 0.0
+        px, py, sx, sy, slip = (out[k] for k in ("px", "py", "sx", "sy", "slip"))
+    else:
+        Ls_dx = np.empty((0, 0))
+        px = py = sx = sy = np.empty((0, 0, 0))
+        slip = np.empty((0, 0, 0), dtype=bool)
+    n = aj.shape[0]
+    Fx, Fy, Mz = np.empty(n), np.empty(n), np.empty(n)
+    per_patch = [np.ascontiguousarray(np.broadcast_to(v[k], (n,)))
+                 for k in ("xi", "eta", "phi", "mu")]
+    _march_kernel(*per_patch, *(np.ascontiguousarray(w) for w in L),
+                  np.ascontiguousarray(aj), np.ascontiguousarray(y),
+                  np.ascontiguousarray(np.broadcast_to(dy, (n,))), np.ascontiguousarray(amp),
+                  np.empty((0, 0)) if xc is None else np.ascontiguousarray(xc), xc is not None,
+                  np.ascontiguousarray(active), cell, step, x_mean, xi_t, Ls_dx, distribution,
+                  Fx, Fy, Mz, px, py, sx, sy, slip)
     if distribution:
         keep = active.astype(float)
         out["x"][...] = (aj * keep[:, None])[:, :, None] * xi_t
@@ -540,7 +486,138 @@ def _march(v, L, c, aj, y, dy, amp, active, nx, template, out, xc=None):
         out["dy"][...] = dy * keep
         out["p"][...] = (amp * keep[:, None])[:, :, None] * cell
         mask3 = keep[:, None, None]
-        for name, buf in (("px", px), ("py", py), ("sx", sx), ("sy", sy)):
-            np.multiply(np.moveaxis(buf, 0, -1), mask3, out=out[name])
-        np.logical_and(np.moveaxis(slip, 0, -1), active[:, None, None], out=out["slip"])
+        for name in ("px", "py", "sx", "sy"):
+            out[name] *= mask3
+        out["slip"] &= active[:, None, None]
     return Fx, Fy, Mz
+
+
+@njit(cache=True)
+def _pairwise_sum(a):
+    """Sum of ``a`` (1-D) in the order of numpy's pairwise summation, so that a
+    kernel's strip sums equal the ``np.sum(..., axis=1)`` they replaced."""
+    n = a.size
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += a[i]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3 = a[0], a[1], a[2], a[3]
+        r4, r5, r6, r7 = a[4], a[5], a[6], a[7]
+        i = 8
+        while i < n - (n % 8):
+            r0 += a[i]
+            r1 += a[i + 1]
+            r2 += a[i + 2]
+            r3 += a[i + 3]
+            r4 += a[i + 4]
+            r5 += a[i + 5]
+            r6 += a[i + 6]
+            r7 += a[i + 7]
+            i += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while i < n:
+            res += a[i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise_sum(a[:n2]) + _pairwise_sum(a[n2:])
+
+
+@njit(cache=True)
+def _march_kernel(xi, eta, phi, mu, L1, L2, L3, aj, y, dy, amp, xc, has_xc, active, cell, step,
+                  x_mean, xi_t, Ls_dx, distribution, Fx, Fy, Mz, px, py, sx, sy, slip):
+    """The march of :func:`_march` for every patch: forces ``Fx``, ``Fy``,
+    ``Mz`` (C,) and, with ``distribution``, the cell fields (C, ny, nx) of the
+    tractions, slips and slip flags (not yet masked by the patch's activity).
+
+    The same operations in the same order as the array form it replaced (one
+    numpy operation per cell over all strips, memory bound; its sums over the
+    strips in numpy's pairwise order), so the results are unchanged (tested
+    against the array form in tests/contact/test_fastsim.py).
+    """
+    n, ny = aj.shape
+    nx = cell.size
+    inv = 2.0 / nx
+    # the strips of a patch advance together, cell by cell: their chains of
+    # square root and division are independent, so the CPU overlaps them
+    # (strip by strip, the march was bound by that chain's latency)
+    tx = np.empty(ny)
+    ty = np.empty(ny)
+    kx = np.empty(ny)
+    ky0 = np.empty(ny)
+    ky1 = np.empty(ny)
+    bound = np.empty(ny)
+    sum_tx = np.empty(ny)
+    sum_ty = np.empty(ny)
+    sum_xty = np.empty(ny)  # sum of (x / a_j) * ty
+    row = np.empty(ny)
+    for p in range(n):
+        xi_p, eta_p, phi_p = xi[p], eta[p], phi[p]
+        for j in range(ny):
+            dxj = inv * aj[p, j]
+            bound[j] = mu[p] * amp[p, j]
+            kx[j] = (xi_p / L1[p] - phi_p * y[p, j] / L3[p]) * dxj  # rigid increment, x
+            k0 = (eta_p / L2[p]) * dxj
+            if has_xc:
+                k0 = k0 + (phi_p * xc[p, j] / L3[p]) * dxj
+            ky0[j] = k0
+            ky1[j] = (phi_p / L3[p]) * aj[p, j] * dxj
+            tx[j] = 0.0
+            ty[j] = 0.0
+            sum_tx[j] = 0.0
+            sum_ty[j] = 0.0
+            sum_xty[j] = 0.0
+        for i in range(nx):
+            st = step[i]
+            xm = x_mean[i]
+            ce = cell[i]
+            xt = xi_t[i]
+            for j in range(ny):
+                if i == 0:
+                    txj = tx[j] - st * kx[j]
+                    tmp = (xm * ky1[j] + ky0[j]) * st
+                else:  # step 1: no multiplication by the step
+                    txj = tx[j] - kx[j]
+                    tmp = xm * ky1[j] + ky0[j]
+                tyj = ty[j] - tmp
+                mag = np.sqrt(txj * txj + tyj * tyj) + _TINY_TRACTION
+                scale = min(bound[j] * ce / mag, 1.0)
+                if distribution:
+                    # slip = L_s (tau - tau_trial) / step, with tau = scale * tau_trial
+                    factor = (scale - 1.0) * Ls_dx[p, j] / st
+                    sx[p, j, i] = factor * txj
+                    sy[p, j, i] = factor * tyj
+                    slip[p, j, i] = scale < 1.0
+                txj *= scale
+                tyj *= scale
+                tx[j] = txj
+                ty[j] = tyj
+                sum_tx[j] += txj
+                sum_ty[j] += tyj
+                sum_xty[j] += xt * tyj
+                if distribution:
+                    px[p, j, i] = txj
+                    py[p, j, i] = tyj
+        if not active[p]:
+            Fx[p] = 0.0
+            Fy[p] = 0.0
+            Mz[p] = 0.0
+            continue
+        dyp = dy[p]
+        for j in range(ny):
+            row[j] = sum_tx[j] * (inv * aj[p, j] * dyp)
+        Fx[p] = _pairwise_sum(row)
+        for j in range(ny):
+            row[j] = sum_ty[j] * (inv * aj[p, j] * dyp)
+        Fy[p] = _pairwise_sum(row)
+        for j in range(ny):
+            row[j] = (aj[p, j] * sum_xty[j] - y[p, j] * sum_tx[j]) * (inv * aj[p, j] * dyp)
+        mz = _pairwise_sum(row)
+        if has_xc:
+            for j in range(ny):
+                row[j] = xc[p, j] * sum_ty[j] * (inv * aj[p, j] * dyp)
+            mz += _pairwise_sum(row)
+        Mz[p] = mz

@@ -373,3 +373,86 @@ def test_contacts_example_spin_moment_is_converged_below_exact():
                    "docs/contact-case.md, FASTSIM)")
 def test_contacts_example_spin_moment_target():
     assert _example(25).Mz[0] * 1e3 == pytest.approx(EX_EXACT[1], rel=0.03)
+
+
+def _march_arrays(v, L, c, aj, y, dy, amp, active, nx, template, xc=None):
+    """The array form of FASTSIM's march (one numpy operation per cell over all
+    strips) that the numba kernel replaced: the reference of the test below.
+    Returns Fx, Fy, Mz and the unmasked cell fields px, py, sx, sy, slip."""
+    L1, L2, L3 = L
+    _eta_t, xi_t, _strip, cell, step, x_mean = template
+    dxj = (2.0 / nx) * aj
+    bound_strip = v["mu"][:, None] * amp
+    xi_c, eta_c, phi_c = v["xi"][:, None], v["eta"][:, None], v["phi"][:, None]
+    kx = (xi_c / L1[:, None] - phi_c * y / L3[:, None]) * dxj
+    ky0 = (eta_c / L2[:, None]) * dxj
+    if xc is not None:
+        ky0 = ky0 + (phi_c * xc / L3[:, None]) * dxj
+    ky1 = (phi_c / L3[:, None]) * aj * dxj
+    w_sum = np.abs(v["xi"]) + np.abs(v["eta"]) + c * np.abs(v["phi"])
+    Ls = np.where(w_sum > 0, (np.abs(v["xi"]) * L1 + np.abs(v["eta"]) * L2
+                              + c * np.abs(v["phi"]) * L3) / np.where(w_sum > 0, w_sum, 1.0), L1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Ls_dx = np.where(dxj > 0, Ls[:, None] / np.where(dxj > 0, dxj, 1.0), 0.0)
+    tx, ty = np.zeros_like(aj), np.zeros_like(aj)
+    sum_tx, sum_ty, sum_xty = np.zeros_like(aj), np.zeros_like(aj), np.zeros_like(aj)
+    fields = {k: [] for k in ("px", "py", "sx", "sy", "slip")}
+    for i in range(nx):
+        tx = tx - step[i] * kx if i == 0 else tx - kx
+        tmp = (x_mean[i] * ky1 + ky0) * step[i] if i == 0 else x_mean[i] * ky1 + ky0
+        ty = ty - tmp
+        mag = np.sqrt(tx * tx + ty * ty) + 1e-30
+        scale = np.minimum(bound_strip * cell[i] / mag, 1.0)
+        factor = (scale - 1.0) * Ls_dx / step[i]
+        fields["sx"].append(factor * tx)
+        fields["sy"].append(factor * ty)
+        fields["slip"].append(scale < 1.0)
+        tx, ty = tx * scale, ty * scale
+        sum_tx, sum_ty, sum_xty = sum_tx + tx, sum_ty + ty, sum_xty + xi_t[i] * ty
+        fields["px"].append(tx)
+        fields["py"].append(ty)
+    wdx = dxj * dy[:, None]
+    Fx = np.sum(sum_tx * wdx, axis=1)
+    Fy = np.sum(sum_ty * wdx, axis=1)
+    Mz = np.sum((aj * sum_xty - y * sum_tx) * wdx, axis=1)
+    if xc is not None:
+        Mz += np.sum(xc * sum_ty * wdx, axis=1)
+    Fx, Fy, Mz = (np.where(active, f, 0.0) for f in (Fx, Fy, Mz))
+    return Fx, Fy, Mz, {k: np.stack(f, axis=-1) for k, f in fields.items()}
+
+
+@pytest.mark.parametrize("with_xc", [False, True])
+def test_march_kernel_equals_the_array_form(with_xc):
+    # bit-identical to the numpy march it replaced, forces and cell fields,
+    # with inactive patches, an odd grid and (for strips) x offsets
+    from simcore.contact.fastsim import _grid_template, _march, _new_fields
+
+    rng = np.random.default_rng(11)
+    P, ny, nx = 300, 7, 9
+    v = {k: rng.uniform(-1e-2, 1e-2, P) for k in ("xi", "eta", "phi")}
+    v["phi"] *= 100.0
+    v["mu"] = np.full(P, 0.3)
+    a, b = rng.uniform(1e-3, 8e-3, P), rng.uniform(1e-3, 8e-3, P)
+    active = rng.uniform(size=P) > 0.1
+    L = flexibilities(a, b, np.where(active, 5e4, 0.0), v["xi"], v["eta"], v["phi"], 0.3, 82e9,
+                      0.28)
+    aj = rng.uniform(0.0, 6e-3, (P, ny))
+    y = np.sort(rng.uniform(-5e-3, 5e-3, (P, ny)), axis=1)
+    dy = rng.uniform(5e-4, 1e-3, P)
+    amp = rng.uniform(0.0, 1e9, (P, ny))
+    xc = rng.uniform(-1e-3, 1e-3, (P, ny)) if with_xc else None
+    template = _grid_template(nx, ny)
+    out = _new_fields(P, ny, nx)
+    got = _march(v, L, np.sqrt(a * b), aj, y, dy, amp, active, nx, template, out, xc=xc)
+    ref = _march_arrays(v, L, np.sqrt(a * b), aj, y, dy, amp, active, nx, template, xc=xc)
+    for g, r in zip(got, ref[:3]):
+        np.testing.assert_array_equal(g, r)
+    keep = active[:, None, None]
+    for name in ("px", "py", "sx", "sy"):
+        np.testing.assert_array_equal(out[name], ref[3][name] * keep)
+    np.testing.assert_array_equal(out["slip"], ref[3]["slip"] & keep)
+    assert out["slip"].any() and (~out["slip"] & keep).any()  # both regimes reached
+    forces_only = _march(v, L, np.sqrt(a * b), aj, y, dy, amp, active, nx, template, None,
+                         xc=xc)
+    for g, r in zip(forces_only, ref[:3]):
+        np.testing.assert_array_equal(g, r)
