@@ -107,17 +107,24 @@ def _pack_tables(tables):
     for t in tables:
         if t.s.size != Ns or t.y.size != Ny or not np.allclose(t.y, tables[0].y):
             raise ScenarioError("contact tables of one route must share their grids")
-    fields = np.full((NT, 2, Nu, Ny, K, tables[0].fields.shape[-1]), np.nan,
-                     tables[0].fields.dtype)
-    part = np.full((NT, 2, Nu, Ny, K), -1, np.int16)
-    zc = np.zeros((NT, Nu, Ny))
-    roll = np.zeros((NT, Nu, Ny))
-    for i, t in enumerate(tables):
-        n = t.fields.shape[1]
-        fields[i, :, :n, :, :t.n_slots] = t.fields
-        part[i, :, :n, :, :t.n_slots] = t.part
-        zc[i, :n] = t.zc
-        roll[i, :n] = t.roll
+    t0 = tables[0]
+    if NT == 1 and t0.fields.shape[3] == K and t0.part.dtype == np.int16 and all(
+            a.flags.c_contiguous for a in (t0.fields, t0.part, t0.zc, t0.roll)):
+        # one table (one wheel-profile pair): the stack is the table itself, a view;
+        # copying its 160 MB took 0.2-0.4 s CPU of every run
+        fields, part = t0.fields[None], t0.part[None]
+        zc, roll = (np.asarray(a, dtype=np.float64)[None] for a in (t0.zc, t0.roll))
+    else:
+        fields = np.full((NT, 2, Nu, Ny, K, t0.fields.shape[-1]), np.nan, t0.fields.dtype)
+        part = np.full((NT, 2, Nu, Ny, K), -1, np.int16)
+        zc = np.zeros((NT, Nu, Ny))
+        roll = np.zeros((NT, Nu, Ny))
+        for i, t in enumerate(tables):
+            n = t.fields.shape[1]
+            fields[i, :, :n, :, :t.n_slots] = t.fields
+            part[i, :, :n, :, :t.n_slots] = t.part
+            zc[i, :n] = t.zc
+            roll[i, :n] = t.roll
     t_s = np.stack([t.s for t in tables])
     sec = np.stack([t.sec for t in tables]).astype(np.int32)
     y = tables[0].y

@@ -55,6 +55,18 @@ def _dump(obj) -> str:
     return json.dumps(clean(obj), indent=1, default=_json_default, allow_nan=False)
 
 
+def _save_npz(path: Path, arrays: dict) -> None:
+    """``np.savez_compressed`` at zlib level 1: the same NPZ (``np.load`` reads the
+    same arrays); the default level 6 took 0.19 s CPU for a seed-000 point's traces
+    against 0.14 s, for files 2 % smaller (2.33 against 2.38 MB)."""
+    import zipfile
+
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+        for name, value in arrays.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as fid:
+                np.lib.format.write_array(fid, np.asanyarray(value), allow_pickle=False)
+
+
 def point_cost(kind_name: str, scenario: dict) -> float:
     """A rough relative cost of a point, to start the longest first.
 
@@ -110,8 +122,7 @@ def run_point(kind_name: str, scenario: dict, folder: str, base_dir: str | None,
                 "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0}
     (out / "summary.json").write_text(_dump(result.summary))
     for name, trace in result.traces.items():
-        np.savez_compressed(out / f"{name}.npz", **{k: np.asarray(v)
-                                                    for k, v in trace.channels.items()})
+        _save_npz(out / f"{name}.npz", {k: np.asarray(v) for k, v in trace.channels.items()})
     for name, png in result.figures.items():
         (out / f"{name}.png").write_bytes(png)
     return {"status": "succeeded", "error": None, "seconds": time.perf_counter() - t0,

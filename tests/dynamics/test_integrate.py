@@ -248,3 +248,21 @@ def test_interval_means_are_the_means_of_every_step_of_the_interval(two_axle):
     # from the means where the wheelsets move (the disturbance decays)
     np.testing.assert_allclose(coarse.wheel[..., 0:2], steps[:, -1], rtol=1e-6, atol=1e-6)
     assert np.abs(coarse.wheel[..., 3] - coarse.wheel[..., 0]).max() > 1.0
+
+
+def test_one_table_is_passed_to_the_kernels_as_a_view_equal_to_the_stack():
+    # a single table is not copied (160 MB for the seed-000 route) but the kernels
+    # see the same arrays as the padded stack of several tables gives them
+    from simcore.dynamics.integrate import _pack_tables
+    from tests.dynamics.conftest import plain_tables
+
+    t = plain_tables()
+    one, two = _pack_tables([t]), _pack_tables([t, t])
+    assert np.shares_memory(one[3], t.fields) and np.shares_memory(one[4], t.part)
+    for a, b in zip(one, two):
+        if isinstance(a, np.ndarray):
+            assert a.dtype == b.dtype and a.flags.c_contiguous
+            np.testing.assert_array_equal(a[0], b[0])
+            np.testing.assert_array_equal(a[0], b[1])
+        else:
+            assert a == b
