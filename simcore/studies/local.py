@@ -32,6 +32,7 @@ import numpy as np
 
 from simcore.studies.axes import expand, point_scenario
 from simcore.studies.definition import DEFAULT_MAX_POINTS, StudyDefinition
+from simcore.studies.figures import figure_specs
 from simcore.studies.results import TABLE_TRACES, PointData, build_figures, build_table
 
 
@@ -220,6 +221,12 @@ def run_study(study: StudyDefinition, out: str | Path, *, workers: int = 2,
             results[p.index] = run_point(*a)
             if on_point:
                 on_point(p.index, results[p.index])
+        run.points = [{"index": p.index, "values": p.values, **results[p.index]}
+                      for p in points]
+        run.wall_time = time.perf_counter() - t0
+        if write_results:
+            write_study_results(run, notes=notes, named=named)
+        return run
     else:
         ctx = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx) as pool:
@@ -235,26 +242,66 @@ def run_study(study: StudyDefinition, out: str | Path, *, workers: int = 2,
                                       "error": f"worker lost: {type(exc).__name__}: {exc}"}
                     if on_point:
                         on_point(i, results[i])
-    run.points = [{"index": p.index, "values": p.values, **results[p.index]} for p in points]
-    run.wall_time = time.perf_counter() - t0
-    if write_results:
-        write_study_results(run, notes=notes, named=named)
+            run.points = [{"index": p.index, "values": p.values, **results[p.index]}
+                          for p in points]
+            run.wall_time = time.perf_counter() - t0
+            if write_results:
+                # the comparison figures (matplotlib, about a second each) are drawn
+                # by the pool's processes while this one writes the table
+                names = [spec.name for spec in figure_specs(study)]
+                n = min(workers, len(names))
+                drawn = []
+                for part in (names[k::n] for k in range(n)):
+                    try:
+                        drawn.append((part, pool.submit(draw_figures, run.study, run.out,
+                                                        run.points, part)))
+                    except RuntimeError:  # a broken pool: drawn here instead
+                        drawn.append((part, None))
+                write_study_results(run, notes=notes, named=named, figures=drawn)
     return run
 
 
-def write_study_results(run: StudyRun, notes: list[str] | None = None, named=None) -> None:
-    """table.csv/json, figures/*.png, study.json (and comparison.json for a named study)."""
-    out = run.out
-    data = [load_point(out / "points" / f"{p['index']:03d}", p["index"], p["values"],
-                       p["status"], p.get("error")) for p in run.points]
-    table = build_table(run.study, data)
-    (out / "table.csv").write_text(table.to_csv())
-    (out / "table.json").write_text(_dump(table.to_json()))
-    figs = build_figures(run.study, data)
+def _load_points(out: Path, points: list[dict]) -> list[PointData]:
+    return [load_point(out / "points" / f"{p['index']:03d}", p["index"], p["values"],
+                       p["status"], p.get("error")) for p in points]
+
+
+def draw_figures(study: StudyDefinition, out: Path, points: list[dict],
+                 names: list[str]) -> list[str]:
+    """Draw the comparison figures ``names`` of the stored points into
+    ``out/figures`` (in a pool process); returns the names drawn."""
+    figs = build_figures(study, _load_points(out, points), names=names)
     (out / "figures").mkdir(exist_ok=True)
     for name, png in figs.items():
         (out / "figures" / f"{name}.png").write_bytes(png)
-    run.figures = sorted(figs)
+    return list(figs)
+
+
+def write_study_results(run: StudyRun, notes: list[str] | None = None, named=None,
+                        figures=None) -> None:
+    """table.csv/json, figures/*.png, study.json (and comparison.json for a named study).
+
+    ``figures``: ``(names, future)`` of :func:`draw_figures` already drawing
+    those figures in another process (a future that fails or is None: drawn
+    here); None: all drawn here.
+    """
+    out = run.out
+    data = _load_points(out, run.points)
+    table = build_table(run.study, data)
+    (out / "table.csv").write_text(table.to_csv())
+    (out / "table.json").write_text(_dump(table.to_json()))
+    if figures is None:
+        names = draw_figures(run.study, out, run.points, None)
+    else:
+        names = []
+        for part, future in figures:
+            try:
+                names += future.result() if future is not None else []
+            except Exception:  # the process died: draw them here
+                future = None
+            if future is None:
+                names += draw_figures(run.study, out, run.points, part)
+    run.figures = sorted(names)
     record = {"schema": "turnout-wear/study-run/1",
               "definition": run.study.model_dump(mode="json", by_alias=True),
               "status": run.status, "counts": run.counts, "wall_time_s": run.wall_time,

@@ -74,3 +74,15 @@ def test_two_processes_share_one_table_build(tmp_path):
             (sw,) = [q for q in table["rows"] if q["panel"] == "switch" and all(
                 q[k] == r[k] for k in ("point", "wheelset", "wheel", "zone"))]
             assert sw["T_gamma_max_N"] == pytest.approx(r["T_gamma_max_N"], rel=1e-6)
+    # the comparison figures are drawn by the pool's processes: the same PNGs as
+    # drawn in this process from the stored points
+    from simcore.studies.local import draw_figures
+
+    again = tmp_path / "again"
+    again.mkdir()
+    (again / "points").symlink_to(tmp_path / "out" / "points")
+    names = draw_figures(study, again, run.points, None)
+    assert sorted(names) == run.figures and names
+    for name in names:
+        assert ((tmp_path / "out" / "figures" / f"{name}.png").read_bytes()
+                == (again / "figures" / f"{name}.png").read_bytes())
