@@ -228,8 +228,8 @@ def run_study(study: StudyDefinition, out: str | Path, *, workers: int = 2,
             write_study_results(run, notes=notes, named=named)
         return run
     else:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx) as pool:
+        with ProcessPoolExecutor(max_workers=min(workers, len(points)),
+                                 mp_context=_pool_context()) as pool:
             pending = {pool.submit(run_point, *a): p.index for p, a in zip(points_run, args)}
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -259,6 +259,19 @@ def run_study(study: StudyDefinition, out: str | Path, *, workers: int = 2,
                         drawn.append((part, None))
                 write_study_results(run, notes=notes, named=named, figures=drawn)
     return run
+
+
+def _pool_context():
+    """``fork`` where it is safe (POSIX, this process has no other thread), else
+    ``spawn``.  A forked process starts with this one's imports, kernels and
+    loaded tables: a 3-point seed-000 study took 8.7-9.1 s CPU in its two pool
+    processes forked against 17.9 s spawned (load 16-17), with the same table.csv.
+    Forking a process with threads can deadlock, so then the slower spawn."""
+    import threading
+
+    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")
 
 
 def _load_points(out: Path, points: list[dict]) -> list[PointData]:
