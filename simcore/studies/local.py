@@ -32,6 +32,7 @@ import numpy as np
 
 from simcore.studies.axes import expand, point_scenario
 from simcore.studies.definition import DEFAULT_MAX_POINTS, StudyDefinition
+from simcore.studies.figures import figure_specs
 from simcore.studies.results import TABLE_TRACES, PointData, build_figures, build_table
 
 
@@ -53,6 +54,18 @@ def _dump(obj) -> str:
             return [clean(v) for v in x]
         return x
     return json.dumps(clean(obj), indent=1, default=_json_default, allow_nan=False)
+
+
+def _save_npz(path: Path, arrays: dict) -> None:
+    """``np.savez_compressed`` at zlib level 1: the same NPZ (``np.load`` reads the
+    same arrays); the default level 6 took 0.19 s CPU for a seed-000 point's traces
+    against 0.14 s, for files 2 % smaller (2.33 against 2.38 MB)."""
+    import zipfile
+
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as zf:
+        for name, value in arrays.items():
+            with zf.open(f"{name}.npy", "w", force_zip64=True) as fid:
+                np.lib.format.write_array(fid, np.asanyarray(value), allow_pickle=False)
 
 
 def point_cost(kind_name: str, scenario: dict) -> float:
@@ -110,8 +123,7 @@ def run_point(kind_name: str, scenario: dict, folder: str, base_dir: str | None,
                 "seconds": time.perf_counter() - t0, "cpu_seconds": time.process_time() - c0}
     (out / "summary.json").write_text(_dump(result.summary))
     for name, trace in result.traces.items():
-        np.savez_compressed(out / f"{name}.npz", **{k: np.asarray(v)
-                                                    for k, v in trace.channels.items()})
+        _save_npz(out / f"{name}.npz", {k: np.asarray(v) for k, v in trace.channels.items()})
     for name, png in result.figures.items():
         (out / f"{name}.png").write_bytes(png)
     return {"status": "succeeded", "error": None, "seconds": time.perf_counter() - t0,
@@ -209,9 +221,15 @@ def run_study(study: StudyDefinition, out: str | Path, *, workers: int = 2,
             results[p.index] = run_point(*a)
             if on_point:
                 on_point(p.index, results[p.index])
+        run.points = [{"index": p.index, "values": p.values, **results[p.index]}
+                      for p in points]
+        run.wall_time = time.perf_counter() - t0
+        if write_results:
+            write_study_results(run, notes=notes, named=named)
+        return run
     else:
-        ctx = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(workers, len(points)), mp_context=ctx) as pool:
+        with ProcessPoolExecutor(max_workers=min(workers, len(points)),
+                                 mp_context=_pool_context()) as pool:
             pending = {pool.submit(run_point, *a): p.index for p, a in zip(points_run, args)}
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
@@ -224,26 +242,79 @@ def run_study(study: StudyDefinition, out: str | Path, *, workers: int = 2,
                                       "error": f"worker lost: {type(exc).__name__}: {exc}"}
                     if on_point:
                         on_point(i, results[i])
-    run.points = [{"index": p.index, "values": p.values, **results[p.index]} for p in points]
-    run.wall_time = time.perf_counter() - t0
-    if write_results:
-        write_study_results(run, notes=notes, named=named)
+            run.points = [{"index": p.index, "values": p.values, **results[p.index]}
+                          for p in points]
+            run.wall_time = time.perf_counter() - t0
+            if write_results:
+                # the comparison figures (matplotlib, about a second each) are drawn
+                # by the pool's processes while this one writes the table
+                names = [spec.name for spec in figure_specs(study)]
+                n = min(workers, len(names))
+                drawn = []
+                for part in (names[k::n] for k in range(n)):
+                    try:
+                        drawn.append((part, pool.submit(draw_figures, run.study, run.out,
+                                                        run.points, part)))
+                    except RuntimeError:  # a broken pool: drawn here instead
+                        drawn.append((part, None))
+                write_study_results(run, notes=notes, named=named, figures=drawn)
     return run
 
 
-def write_study_results(run: StudyRun, notes: list[str] | None = None, named=None) -> None:
-    """table.csv/json, figures/*.png, study.json (and comparison.json for a named study)."""
-    out = run.out
-    data = [load_point(out / "points" / f"{p['index']:03d}", p["index"], p["values"],
-                       p["status"], p.get("error")) for p in run.points]
-    table = build_table(run.study, data)
-    (out / "table.csv").write_text(table.to_csv())
-    (out / "table.json").write_text(_dump(table.to_json()))
-    figs = build_figures(run.study, data)
+def _pool_context():
+    """``fork`` where it is safe (POSIX, this process has no other thread), else
+    ``spawn``.  A forked process starts with this one's imports, kernels and
+    loaded tables: a 3-point seed-000 study took 8.7-9.1 s CPU in its two pool
+    processes forked against 17.9 s spawned (load 16-17), with the same table.csv.
+    Forking a process with threads can deadlock, so then the slower spawn."""
+    import threading
+
+    if "fork" in multiprocessing.get_all_start_methods() and threading.active_count() == 1:
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")
+
+
+def _load_points(out: Path, points: list[dict]) -> list[PointData]:
+    return [load_point(out / "points" / f"{p['index']:03d}", p["index"], p["values"],
+                       p["status"], p.get("error")) for p in points]
+
+
+def draw_figures(study: StudyDefinition, out: Path, points: list[dict],
+                 names: list[str]) -> list[str]:
+    """Draw the comparison figures ``names`` of the stored points into
+    ``out/figures`` (in a pool process); returns the names drawn."""
+    figs = build_figures(study, _load_points(out, points), names=names)
     (out / "figures").mkdir(exist_ok=True)
     for name, png in figs.items():
         (out / "figures" / f"{name}.png").write_bytes(png)
-    run.figures = sorted(figs)
+    return list(figs)
+
+
+def write_study_results(run: StudyRun, notes: list[str] | None = None, named=None,
+                        figures=None) -> None:
+    """table.csv/json, figures/*.png, study.json (and comparison.json for a named study).
+
+    ``figures``: ``(names, future)`` of :func:`draw_figures` already drawing
+    those figures in another process (a future that fails or is None: drawn
+    here); None: all drawn here.
+    """
+    out = run.out
+    data = _load_points(out, run.points)
+    table = build_table(run.study, data)
+    (out / "table.csv").write_text(table.to_csv())
+    (out / "table.json").write_text(_dump(table.to_json()))
+    if figures is None:
+        names = draw_figures(run.study, out, run.points, None)
+    else:
+        names = []
+        for part, future in figures:
+            try:
+                names += future.result() if future is not None else []
+            except Exception:  # the process died: draw them here
+                future = None
+            if future is None:
+                names += draw_figures(run.study, out, run.points, part)
+    run.figures = sorted(names)
     record = {"schema": "turnout-wear/study-run/1",
               "definition": run.study.model_dump(mode="json", by_alias=True),
               "status": run.status, "counts": run.counts, "wall_time_s": run.wall_time,
