@@ -105,22 +105,6 @@ class TurnoutError(LocatedError):
     :class:`~simcore.errors.LocatedError`)."""
 
 
-class TurnoutDataError(TurnoutError):
-    """A turnout catalogue data file (``simcore/turnout/data/*.json``) fails
-    validation; the message names the file, the field and the reason.
-
-    Attributes
-    ----------
-    file : str
-        File name of the data file.
-    field : str
-        Dotted path of the field inside the file (``design.lead_radius``).
-    reason : str
-    """
-
-    def __init__(self, file: str, field: str, reason: str):
-        self.file, self.field, self.reason = file, field, reason
-        super().__init__(f"{field}: {reason}", source=file)
 
 
 class VehicleError(SimcoreError, ValueError):
@@ -128,22 +112,45 @@ class VehicleError(SimcoreError, ValueError):
     be held in static equilibrium by its connections."""
 
 
-class VehicleDataError(VehicleError):
-    """A vehicle catalogue data file (``simcore/vehicle/data/*.json``) fails
-    validation; the message names the file, the field and the reason.
+class CatalogueDataError(SimcoreError):
+    """A catalogue data file fails validation: ``"<file>: <field>: <reason>"``.
+
+    The shared shape of :class:`TurnoutDataError` and :class:`VehicleDataError`
+    (each also derives from its layer's error, which decides how the message
+    is passed on: :meth:`_message_args`).
 
     Attributes
     ----------
     file : str
         File name of the data file.
     field : str
-        Dotted path of the field inside the file (``load_states[0].model.bodies[2].mass``).
+        Dotted path of the field inside the file (``design.lead_radius``,
+        ``load_states[0].model.bodies[2].mass``).
     reason : str
     """
 
     def __init__(self, file: str, field: str, reason: str):
         self.file, self.field, self.reason = file, field, reason
-        super().__init__(f"{file}: {field}: {reason}")
+        super().__init__(*self._message_args())
+
+    def _message_args(self) -> tuple:
+        return (f"{self.file}: {self.field}: {self.reason}",)
+
+
+class TurnoutDataError(CatalogueDataError, TurnoutError):
+    """A turnout catalogue data file (``simcore/turnout/data/*.json``) fails
+    validation; the message names the file, the field and the reason
+    (attributes of :class:`CatalogueDataError`)."""
+
+    def _message_args(self) -> tuple:
+        # a LocatedError: the file is its source, "field: reason" its problem
+        return (f"{self.field}: {self.reason}", self.file)
+
+
+class VehicleDataError(CatalogueDataError, VehicleError):
+    """A vehicle catalogue data file (``simcore/vehicle/data/*.json``) fails
+    validation; the message names the file, the field and the reason
+    (attributes of :class:`CatalogueDataError`)."""
 
 
 class StudyError(SimcoreError):

@@ -236,3 +236,9 @@ def trace_npz(data: bytes, meta: dict, params: ExportParams) -> bytes:
 
 # profile files (MiniProf, SIMPACK, CSV, JSON) of the profile traces (wear_evolution)
 from app.exporters import profiles as _profiles  # noqa: E402,F401
+
+#: Every registered format, once each, in registration order: what the download
+#: routes (``/v1/jobs/{id}/outputs/{name}``, ``POST /v1/signed-urls``, the signed
+#: file route) accept as ``format``; which of them an output offers is
+#: :func:`formats_for`'s answer.
+EXPORT_FORMATS: tuple[str, ...] = tuple(dict.fromkeys(fmt for _, fmt in EXPORTERS))

@@ -21,6 +21,7 @@ from pydantic import BaseModel, Field
 
 from app.api.deps import BaseUrlDep, CallerDep, SessionDep, SettingsDep
 from app.api.problems import ProblemException
+from app.exporters import EXPORT_FORMATS
 from app.web import signing
 
 HERE = Path(__file__).resolve().parent
@@ -83,7 +84,7 @@ class SignedUrlRequest(BaseModel):
                       "(`/v1/jobs/{id}/outputs/{name}`) or study figure "
                       "(`/v1/studies/{id}/figures/{name}`) of your key",
                       examples=["/v1/jobs/5b1c0c1e-0000-4000-8000-000000000000/outputs/forces"])
-    format: Literal["json", "csv", "npz", "png", "svg"] | None = Field(
+    format: Literal[EXPORT_FORMATS] | None = Field(
         None, description="Export format of a job output (default: the output's default)")
 
 
@@ -186,7 +187,7 @@ Expires = Annotated[int, Query(ge=0, le=2**40)]
 def signed_job_output(job_id: uuid.UUID, name: str, session: SessionDep,
                       settings: SettingsDep, key: KeyId, expires: Expires,
                       signature: Hex,
-                      format: Literal["json", "csv", "npz", "png", "svg"] | None = None,
+                      format: Literal[EXPORT_FORMATS] | None = None,
                       ) -> Response:
     return _signed_file("jobs", str(job_id), name, session, settings, format, key, expires,
                         signature)

@@ -204,21 +204,32 @@ def _wear_number_figure(rec, wear, key_points: dict, direction: str = "facing"):
     _turnout_axis(axes[0][0], key_points, direction)
     axes[0][0].legend(fontsize=7, ncol=4, loc="upper left")
     axes[-1][0].set_xlabel("wheelset position s [m]")
+    panels = [(ax, s, lambda view, w=w: np.concatenate([tread[view, w], flange[view, w]]),
+               lines) for w, (ax, s, lines) in enumerate(rows)]
+    return _zoomable(fig, panels, "N", [(axes[0][0], x_full)],
+                     "Wear number T_gamma = |Fx xi| + |Fy eta| per wheel (tread / flange zone)")
+
+
+def _zoomable(fig, panels, unit: str, x_axes, title: str):
+    """``render(xlim=None, close=True)`` -> PNG bytes of a figure built once: per panel
+    ``(ax, s, values, lines)`` the robust y-limits of ``values(view)`` (the samples with
+    ``s`` in ``xlim``, all for None), its lines clipped to them and the clipped-sample
+    note [``unit``]; ``x_axes`` ``(ax, full x-limits)`` set to ``xlim`` (a zoom, titled
+    "- turnout") or back; ``close=False`` keeps the figure for another zoom."""
     notes = []
 
     def render(xlim=None, close=True):
         _clear_notes(notes)
-        for w, (ax, s, lines) in enumerate(rows):
-            view = _in_view(s, xlim)
-            lims = robust_limits(np.concatenate([tread[view, w], flange[view, w]]).ravel())
+        for ax, s, values, lines in panels:
+            lims = robust_limits(values(_in_view(s, xlim)).ravel())
             clipped = [line.clip(lims) for line in lines]
             _set_ylim(ax, *lims)
-            note = _note_clipped(ax, clipped, "N")
+            note = _note_clipped(ax, clipped, unit)
             if note is not None:
                 notes.append(note)
-        axes[0][0].set_xlim(*(x_full if xlim is None else xlim))
-        fig.suptitle("Wear number T_gamma = |Fx xi| + |Fy eta| per wheel (tread / flange zone)"
-                     + (" - turnout" if xlim is not None else ""), fontsize=10)
+        for ax, x_full in x_axes:
+            ax.set_xlim(*(x_full if xlim is None else xlim))
+        fig.suptitle(title + (" - turnout" if xlim is not None else ""), fontsize=10)
         _tight_layout(fig)
         return _png(fig, close)
 
@@ -326,33 +337,17 @@ def _forces_figure(rec, key_points: dict, direction: str = "facing"):
             ax.set_ylabel(f"ws{w + 1} {label}", fontsize=8)
             ax.grid(alpha=0.3)
             _marks(ax, key_points)
-            panels.append((ax, s, w, what, lines))
+            panels.append((ax, s, lambda view, w=w, what=what: rec.wheel[view, w, :, what] / 1e3,
+                           lines))
     x_full = [axes[0][j].get_xlim() for j in range(2)]
     for j in range(2):
         _turnout_axis(axes[0][j], key_points, direction)
     axes[0][0].legend(fontsize=7)
     for j in range(2):
         axes[-1][j].set_xlabel("wheelset position s [m]")
-    notes = []
-
-    def render(xlim=None, close=True):
-        _clear_notes(notes)
-        for ax, s, w, what, lines in panels:
-            view = _in_view(s, xlim)
-            lims = robust_limits(rec.wheel[view, w, :, what].ravel() / 1e3)
-            clipped = [line.clip(lims) for line in lines]
-            _set_ylim(ax, *lims)
-            note = _note_clipped(ax, clipped, "kN")
-            if note is not None:
-                notes.append(note)
-        for j in range(2):
-            axes[0][j].set_xlim(*(x_full[j] if xlim is None else xlim))
-        fig.suptitle("Wheel-rail forces: Y lateral (outward on the rail), Q vertical (raw "
-                     "samples)" + (" - turnout" if xlim is not None else ""), fontsize=10)
-        _tight_layout(fig)
-        return _png(fig, close)
-
-    return render
+    return _zoomable(fig, panels, "kN", [(axes[0][j], x_full[j]) for j in range(2)],
+                     "Wheel-rail forces: Y lateral (outward on the rail), Q vertical (raw "
+                     "samples)")
 
 
 def pass_figures(rec, wear, ctx, route, lead: float, rails=None) -> dict[str, bytes]:

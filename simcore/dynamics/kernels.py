@@ -450,6 +450,272 @@ def lookup_faded(s_grid, y0, dy, fields, part, sec, zc_tab, roll_tab, side, s, y
 
 
 @njit(cache=True)
+def _get_side_state(q, v, pos0, tr, b, w, side, sg, y_rel, kw):
+    """The wheelset's state in one side's frame, relative to that side's rail.
+
+    Side frame: the track frame mirrored for the right wheel (``sg = -1``):
+    lateral positive outward, vertical up.  Returns ``(ys, zs, roll_s, yaw_s,
+    vy_s, vz_s, droll_s, wz_s, kap_s)``: lateral shift ``sg y_rel`` [m],
+    height of the wheelset centre above the rail's deflected top [m], roll
+    and yaw [rad], their rates and the lateral and vertical velocities [m/s,
+    rad/s], and the track curvature [1/m], all in the side frame.  The
+    creepages use the wheel's motion over the rail surface; the rails' own
+    deflection rates (mm/s) are left out, which keeps the stiff creep damping
+    off the massless rail states.
+    """
+    ys = sg * y_rel
+    zs = (pos0[b, 2] + q[b, 2]) - tr[w, 3 + side]
+    roll_s = sg * q[b, 3]
+    yaw_s = sg * q[b, 5]
+    vy_s = sg * v[b, 1]
+    vz_s = v[b, 2]
+    droll_s = sg * v[b, 3]
+    wz_s = sg * v[b, 5]
+    kap_s = sg * kw
+    return ys, zs, roll_s, yaw_s, vy_s, vz_s, droll_s, wz_s, kap_s
+
+
+@njit(cache=True)
+def _get_penetration(cand, k, roll_s, zs, dr):
+    """Rigid penetration of candidate ``k`` (the gap's closure, [m], > 0 in contact).
+
+    A lateral (flange-back, check-rail) candidate has a horizontal gap:
+    ``pen = -(gap + lever roll)``; a running-surface one a vertical gap
+    ``g = gap - dr + zs + lever roll`` projected on the contact normal,
+    ``pen = -g cos(delta)`` (``delta`` the contact angle [rad], ``dr`` the
+    wheel's radius less that of its contact table, ``ws_dr`` [m], ``zs`` the
+    wheelset height over the rail [m]).
+    Returns ``(lateral, delta, cos delta, sin delta, pen)``.
+    """
+    lateral = cand[k, F_LAT] > 0.5
+    delta = cand[k, F_DELTA]
+    cd = math.cos(delta)
+    sd = math.sin(delta)
+    if lateral:
+        pen = -(cand[k, F_GAP] + cand[k, F_LEVER] * roll_s)
+    else:
+        g = cand[k, F_GAP] - dr + zs + cand[k, F_LEVER] * roll_s
+        pen = -g * cd
+    return lateral, delta, cd, sd, pen
+
+
+@njit(cache=True)
+def _get_gap_gradient(cand, k, lateral, delta, cd, sg):
+    """Gradient of the gap over the wheelset's lateral, vertical and roll
+    coordinates (track frame) and this side's rail lateral and vertical
+    deflections, and the penetration per unit gap.
+
+    Returns ``(gy, gz, glat, gvert, proj, gr)`` (dimensionless but ``gr``
+    [m/rad]): a horizontal gap moves with the wheelset shift, roll about the
+    wheel point's radius and the rail's lateral deflection (``proj = 1``); a
+    vertical one with ``-tan(delta)`` of the shift, the height and the rail's
+    deflections (``proj = cos delta``).
+    """
+    if lateral:
+        gy, gz, glat, gvert, proj = sg, 0.0, -1.0, 0.0, 1.0
+    else:
+        td = math.tan(delta)
+        gy, gz, glat, gvert, proj = -td * sg, 1.0, td, -1.0, cd
+    gr = cand[k, F_LEVER] * sg
+    return gy, gz, glat, gvert, proj, gr
+
+
+@njit(cache=True)
+def _set_implicit_candidate(cg, w, side, k, C, pen, proj, gy, gz, gr, glat, gvert):
+    """Hand a candidate near contact to the rails' implicit update
+    (:func:`local_newton`): its Hertz constant ``C`` [N/m^1.5], penetration
+    [m], projection and gap gradient (as :func:`_get_gap_gradient`)."""
+    cg[w, side, k, CG_ON] = 1.0
+    cg[w, side, k, CG_C] = C
+    cg[w, side, k, CG_PEN] = pen
+    cg[w, side, k, CG_PROJ] = proj
+    cg[w, side, k, CG_GY] = gy
+    cg[w, side, k, CG_GZ] = gz
+    cg[w, side, k, CG_GR] = gr
+    cg[w, side, k, CG_GLAT] = glat
+    cg[w, side, k, CG_GVERT] = gvert
+
+
+@njit(cache=True)
+def _get_contact_point(cand, k, lateral, delta, a0, dr, ys, zc, yaw_s):
+    """Contact point relative to the wheelset centre (side frame) [m] and the
+    rolling radius there.
+
+    The wheel centre sits at ``-A sin(yaw)`` (``A`` the half gauge of the
+    wheel point, ``a0 + F_YW``); the contact-locus point leads it by ``r
+    tan(delta) sin(yaw)`` on running surfaces.  Returns ``(rx, ry, rz, rr)``.
+    """
+    A = a0 + cand[k, F_YW]
+    rr = cand[k, F_R] + dr
+    rx = -A * math.sin(yaw_s)
+    if not lateral:
+        rx += rr * math.tan(delta) * math.sin(yaw_s)
+    ry = cand[k, F_Y] - ys
+    rz = cand[k, F_Z] - zc
+    return rx, ry, rz, rr
+
+
+@njit(cache=True)
+def _get_creepages(v, b, V, omega, kap_s, ys, vy_s, vz_s, droll_s, wz_s, roll_s, yaw_s,
+                   rx, ry, rz, cd, sd):
+    """Creepages ``(xi, eta, phi)`` [1, 1, 1/m] of a contact ([Kalker1990]).
+
+    The absolute velocity of the wheel's material point (side frame), with
+    the spin axis ``a = (-sin yaw cos roll, cos yaw cos roll, sin roll)`` and
+    the angular velocity ``Omega`` of the wheelset [rad/s] (spin ``omega``),
+    is ``v = (V (1 - kappa ys) + dx, vy, vz) + Omega x r``; ``xi = vx / V``,
+    ``eta`` its component in the contact plane across the rolling direction
+    over ``V``, ``phi`` the spin ``Omega . n / V`` with ``n = (0, -sin
+    delta, cos delta)``.
+    """
+    Ox = droll_s - omega * math.sin(yaw_s) * math.cos(roll_s)
+    Oy = omega * math.cos(yaw_s) * math.cos(roll_s)
+    Oz = wz_s + omega * math.sin(roll_s)
+    vx = V * (1.0 - kap_s * ys) + v[b, 0] + Oy * rz - Oz * ry
+    vy = vy_s + Oz * rx - Ox * rz
+    vz = vz_s + Ox * ry - Oy * rx
+    xi = vx / V
+    eta = (vy * cd + vz * sd) / V
+    phi = (-Oy * sd + Oz * cd) / V
+    return xi, eta, phi
+
+
+@njit(cache=True)
+def _add_wheel_force(F, Fr, b, w, side, sg, N, Fx, Fy, Mz, rx, ry, rz, cd, sd):
+    """Add a patch's force and moment to its wheelset and its reaction to the rail.
+
+    Force on the wheel in the side frame ``f = (Fx, Fy cos d - N sin d, Fy
+    sin d + N cos d)`` [N] (creep forces ``Fx, Fy`` [N] in the contact plane,
+    normal force ``N`` [N], contact angle ``d``), and its moment about the
+    wheelset centre ``r x f + Mz n`` [N m] with ``n = (0, -sin d, cos d)``.
+    Side -> track frame: y and the x, z moment components flip with ``sg``.
+    ``Fr[w, side]`` gets the opposite lateral and vertical force (on the
+    rail).  Returns the wheel's lateral and vertical force ``(fY, fZ)`` [N].
+    """
+    fX = Fx
+    fY = Fy * cd - N * sd
+    fZ = Fy * sd + N * cd
+    mX = ry * fZ - rz * fY
+    mY = rz * fX - rx * fZ - Mz * sd
+    mZ = rx * fY - ry * fX + Mz * cd
+    F[b, 0] += fX
+    F[b, 1] += sg * fY
+    F[b, 2] += fZ
+    F[b, 3] += sg * mX
+    F[b, 4] += mY
+    F[b, 5] += sg * mZ
+    Fr[w, side, 0] -= fY
+    Fr[w, side, 1] -= fZ
+    return fY, fZ
+
+
+@njit(cache=True)
+def _set_patch_record(rec, w, side, k, cand, part, N, a_, b_, xi, eta, phi, Fx, Fy, Mz,
+                      delta, rr, pen, fY, fZ, rx):
+    """Write a patch's row of the record (columns and units:
+    :mod:`simcore.dynamics.patch_record`)."""
+    rec[w, side, k, PR_N] = N
+    rec[w, side, k, PR_A] = a_
+    rec[w, side, k, PR_B] = b_
+    rec[w, side, k, PR_XI] = xi
+    rec[w, side, k, PR_ETA] = eta
+    rec[w, side, k, PR_PHI] = phi
+    rec[w, side, k, PR_FX] = Fx
+    rec[w, side, k, PR_FY] = Fy
+    rec[w, side, k, PR_MZ] = Mz
+    rec[w, side, k, PR_YW] = cand[k, F_YW]
+    rec[w, side, k, PR_YR] = cand[k, F_YR]
+    rec[w, side, k, PR_ZR] = cand[k, F_ZR]
+    rec[w, side, k, PR_DELTA] = delta
+    rec[w, side, k, PR_R] = rr
+    rec[w, side, k, PR_PART] = part + 1
+    rec[w, side, k, PR_PEN] = pen
+    rec[w, side, k, PR_FLAT] = fY
+    rec[w, side, k, PR_FVERT] = fZ
+    rec[w, side, k, PR_X] = rx
+
+
+@njit(cache=True)
+def _add_contact_stiffness(Kw, Gv, w, side, C, pen, proj, gy, gz, gr, glat, gvert):
+    """Add a patch's normal contact stiffness to the implicit step's ``Kw[w]``.
+
+    Over the wheelset DOFs (track frame: x, y, z, roll, spin, yaw) and its rail
+    deflections (side frames: ``6 + side`` lateral outward, ``8 + side``
+    vertical up): ``K = -kn proj^2 G G^T`` with ``G`` the gradient of the gap
+    (:func:`_get_gap_gradient`) and ``kn = dN/dpen = 1.5 C sqrt(pen)`` [N/m]
+    the tangent of Hertz's ``N = C pen^1.5`` ([Hertz1882], [Johnson1985]).
+    """
+    kn = 1.5 * C * math.sqrt(pen)
+    for r in range(10):
+        Gv[r] = 0.0
+    Gv[1] = gy
+    Gv[2] = gz
+    Gv[3] = gr
+    Gv[6 + side] = glat
+    Gv[8 + side] = gvert
+    fac = kn * proj * proj
+    for r in range(10):
+        if Gv[r] == 0.0:
+            continue
+        for c in range(10):
+            Kw[w, r, c] -= fac * Gv[r] * Gv[c]
+
+
+@njit(cache=True)
+def _add_creep_damping(Cw, J, D, w, ktab, G, V, a_, b_, xi, eta, phi, Fx, Fy,
+                       rx, ry, rz, cd, sd, sg):
+    """Add a patch's creep-force damping to the implicit step's ``Cw[w]`` [N s/m].
+
+    Linear theory ([Kalker1990]): ``(Fx, Fy, Mz) = -G ab (C11 xi, C22 eta +
+    sqrt(ab) C23 phi, -sqrt(ab) C23 eta + ab C33 phi)`` with ``G`` [Pa] and
+    the semi-axes ``a, b`` [m], scaled by the secant ``eps <= 1`` of the
+    saturating law (``|(Fx, Fy)|`` over the linear one); the slip velocities
+    ``(V xi, V eta, V phi)`` per track-frame DOF rate are the rows of ``J``,
+    so ``Cw -= eps / V J^T D J``.
+    """
+    C11, C22, C23, C33 = kalker_at(ktab, a_, b_)
+    ab = a_ * b_
+    cab = math.sqrt(ab)
+    f11 = G * ab * C11
+    f22 = G * ab * C22
+    f23 = G * ab * cab * C23
+    f33 = G * ab * ab * C33
+    # secant of the saturating law relative to linear theory
+    Fl = math.hypot(f11 * xi, f22 * eta + f23 * phi)
+    eps = math.hypot(Fx, Fy) / Fl if Fl > 0.0 else 1.0
+    if eps > 1.0:
+        eps = 1.0
+    for r in range(3):
+        for c in range(6):
+            J[r, c] = 0.0
+    J[0, 0] = 1.0
+    J[0, 4] = rz
+    J[0, 5] = -ry * sg
+    J[1, 1] = cd * sg
+    J[1, 2] = sd
+    J[1, 3] = (-rz * cd + ry * sd) * sg
+    J[1, 4] = -rx * sd
+    J[1, 5] = rx * cd * sg
+    J[2, 4] = -sd
+    J[2, 5] = cd * sg
+    D[0, 0] = f11
+    D[1, 1] = f22
+    D[1, 2] = f23
+    D[2, 1] = -f23
+    D[2, 2] = f33
+    sc = eps / V
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for i in range(3):
+                if J[i, r] == 0.0:
+                    continue
+                for j in range(3):
+                    acc += J[i, r] * D[i, j] * J[j, c]
+            Cw[w, r, c] -= sc * acc
+
+
+@njit(cache=True)
 def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr, ws_r0, a0,
                    t_s, t_y0, t_dy, t_fields, t_part, t_sec, t_zc, t_roll, tol,
                    law, ktab, mu, G, lp0, lp1, lp2, lp3, static,
@@ -464,6 +730,17 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
     cg (NW, 2, 2K, NCG) what the rails' nonlinear implicit update needs of
     every candidate (:func:`local_newton`).
     ``ok[w]`` is 0 when the wheelset is outside the contact table.
+
+    Per wheel and contact candidate, in order: the side-frame state
+    (:func:`_get_side_state`), the penetration (:func:`_get_penetration`)
+    and gap gradient (:func:`_get_gap_gradient`), Hertz's normal force
+    ``N = C pen^1.5`` [N] with the semi-axes ``a, b = (A1, B1) N^(1/3)`` [m]
+    ([Hertz1882]), the contact point (:func:`_get_contact_point`), the
+    creepages (:func:`_get_creepages`), the creep law
+    (:func:`simcore.dynamics.creep_kernels.creep_law`), the forces
+    (:func:`_add_wheel_force`), the record (:func:`_set_patch_record`) and the
+    implicit step's stiffness and damping (:func:`_add_contact_stiffness`,
+    :func:`_add_creep_damping`).
     """
     s0, ds, hd, Xg, Yg, kg = geo
     NW = ws_body.size
@@ -505,60 +782,25 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
             if not inside:
                 ok[w] = 0
                 continue
-            # wheelset state in the side frame, relative to the rail
-            ys = sg * y_rel
-            zs = (pos0[b, 2] + q[b, 2]) - tr[w, 3 + side]
-            roll_s = sg * q[b, 3]
-            yaw_s = sg * q[b, 5]
-            # creepages use the wheel's motion over the rail surface; the rails'
-            # own deflection rates (mm/s) are left out, which keeps the stiff
-            # creep damping off the massless rail states
-            vy_s = sg * v[b, 1]
-            vz_s = v[b, 2]
-            droll_s = sg * v[b, 3]
-            wz_s = sg * v[b, 5]
-            kap_s = sg * kw
+            ys, zs, roll_s, yaw_s, vy_s, vz_s, droll_s, wz_s, kap_s = _get_side_state(
+                q, v, pos0, tr, b, w, side, sg, y_rel, kw)
             dr = ws_dr[w, side]
             best_n = 0.0
             for k in range(K2):
                 if cpart[k] < 0:
                     continue
-                lateral = cand[k, F_LAT] > 0.5
-                delta = cand[k, F_DELTA]
-                cd = math.cos(delta)
-                sd = math.sin(delta)
-                if lateral:
-                    pen = -(cand[k, F_GAP] + cand[k, F_LEVER] * roll_s)
-                else:
-                    g = cand[k, F_GAP] - dr + zs + cand[k, F_LEVER] * roll_s
-                    pen = -g * cd
+                lateral, delta, cd, sd, pen = _get_penetration(cand, k, roll_s, zs, dr)
                 # a candidate the table has on one side of the section
                 # interval only enters (or leaves) with its contact constant
                 # faded linearly over the interval (lookup_faded)
                 C = cand[k, F_C] * cwt[k]
-                # gradient of the gap over the wheelset's lateral, vertical and
-                # roll coordinates (track frame) and this side's rail lateral
-                # and vertical deflections, and the penetration per unit gap
-                if lateral:
-                    # horizontal gap: wheelset shift, roll about the wheel
-                    # point's radius, and the rail's lateral deflection
-                    gy, gz, glat, gvert, proj = sg, 0.0, -1.0, 0.0, 1.0
-                else:
-                    td = math.tan(delta)
-                    gy, gz, glat, gvert, proj = -td * sg, 1.0, td, -1.0, cd
-                gr = cand[k, F_LEVER] * sg
+                gy, gz, glat, gvert, proj, gr = _get_gap_gradient(cand, k, lateral, delta, cd,
+                                                                  sg)
                 # every candidate near contact goes to the implicit step, so
                 # that one closing during the step is seen there
                 if pen > -CG_WINDOW and C > 0.0:
-                    cg[w, side, k, CG_ON] = 1.0
-                    cg[w, side, k, CG_C] = C
-                    cg[w, side, k, CG_PEN] = pen
-                    cg[w, side, k, CG_PROJ] = proj
-                    cg[w, side, k, CG_GY] = gy
-                    cg[w, side, k, CG_GZ] = gz
-                    cg[w, side, k, CG_GR] = gr
-                    cg[w, side, k, CG_GLAT] = glat
-                    cg[w, side, k, CG_GVERT] = gvert
+                    _set_implicit_candidate(cg, w, side, k, C, pen, proj, gy, gz, gr, glat,
+                                            gvert)
                 if pen <= 0.0:
                     continue
                 N = C * pen ** 1.5
@@ -567,27 +809,10 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 n13 = N ** (1.0 / 3.0)
                 a_ = cand[k, F_A1] * n13
                 b_ = cand[k, F_B1] * n13
-                # contact point relative to the wheelset centre (side frame):
-                # the wheel centre sits at -A sin(yaw); the contact-locus point
-                # leads it by r tan(delta) sin(yaw) on running surfaces
-                A = a0 + cand[k, F_YW]
-                rr = cand[k, F_R] + dr
-                rx = -A * math.sin(yaw_s)
-                if not lateral:
-                    rx += rr * math.tan(delta) * math.sin(yaw_s)
-                ry = cand[k, F_Y] - ys
-                rz = cand[k, F_Z] - zc
-                # absolute velocity of the wheel's material point (side frame);
-                # the spin axis a = (-sin yaw cos roll, cos yaw cos roll, sin roll)
-                Ox = droll_s - omega * math.sin(yaw_s) * math.cos(roll_s)
-                Oy = omega * math.cos(yaw_s) * math.cos(roll_s)
-                Oz = wz_s + omega * math.sin(roll_s)
-                vx = V * (1.0 - kap_s * ys) + v[b, 0] + Oy * rz - Oz * ry
-                vy = vy_s + Oz * rx - Ox * rz
-                vz = vz_s + Ox * ry - Oy * rx
-                xi = vx / V
-                eta = (vy * cd + vz * sd) / V
-                phi = (-Oy * sd + Oz * cd) / V
+                rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, ys, zc,
+                                                    yaw_s)
+                xi, eta, phi = _get_creepages(v, b, V, omega, kap_s, ys, vy_s, vz_s, droll_s,
+                                              wz_s, roll_s, yaw_s, rx, ry, rz, cd, sd)
                 if static:
                     Fx = 0.0
                     Fy = 0.0
@@ -595,105 +820,17 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 else:
                     Fx, Fy, Mz = creep_law(law, ktab, a_, b_, N, xi, eta, phi, V, mu, G,
                                            lp0, lp1, lp2, lp3)
-                # force on the wheel (side frame) and its moment about the
-                # wheelset centre, r x F + Mz n with n = (0, -sin d, cos d)
-                fX = Fx
-                fY = Fy * cd - N * sd
-                fZ = Fy * sd + N * cd
-                mX = ry * fZ - rz * fY
-                mY = rz * fX - rx * fZ - Mz * sd
-                mZ = rx * fY - ry * fX + Mz * cd
-                # side -> track frame: y and the x, z moment components flip
-                F[b, 0] += fX
-                F[b, 1] += sg * fY
-                F[b, 2] += fZ
-                F[b, 3] += sg * mX
-                F[b, 4] += mY
-                F[b, 5] += sg * mZ
-                Fr[w, side, 0] -= fY
-                Fr[w, side, 1] -= fZ
+                fY, fZ = _add_wheel_force(F, Fr, b, w, side, sg, N, Fx, Fy, Mz, rx, ry, rz,
+                                          cd, sd)
                 if N > best_n:
                     best_n = N
                     kfac[w, side] = cand[k, F_KFAC]
-                rec[w, side, k, PR_N] = N
-                rec[w, side, k, PR_A] = a_
-                rec[w, side, k, PR_B] = b_
-                rec[w, side, k, PR_XI] = xi
-                rec[w, side, k, PR_ETA] = eta
-                rec[w, side, k, PR_PHI] = phi
-                rec[w, side, k, PR_FX] = Fx
-                rec[w, side, k, PR_FY] = Fy
-                rec[w, side, k, PR_MZ] = Mz
-                rec[w, side, k, PR_YW] = cand[k, F_YW]
-                rec[w, side, k, PR_YR] = cand[k, F_YR]
-                rec[w, side, k, PR_ZR] = cand[k, F_ZR]
-                rec[w, side, k, PR_DELTA] = delta
-                rec[w, side, k, PR_R] = rr
-                rec[w, side, k, PR_PART] = cpart[k] + 1
-                rec[w, side, k, PR_PEN] = pen
-                rec[w, side, k, PR_FLAT] = fY
-                rec[w, side, k, PR_FVERT] = fZ
-                rec[w, side, k, PR_X] = rx
-                # implicit-step stiffness over the wheelset DOFs (track frame:
-                # x, y, z, roll, spin, yaw) and its rail deflections (side
-                # frames: 6 + side lateral outward, 8 + side vertical up):
-                # K = -kn proj^2 G G^T with G the gradient of the gap
-                kn = 1.5 * C * math.sqrt(pen)
-                for r in range(10):
-                    Gv[r] = 0.0
-                Gv[1] = gy
-                Gv[2] = gz
-                Gv[3] = gr
-                Gv[6 + side] = glat
-                Gv[8 + side] = gvert
-                fac = kn * proj * proj
-                for r in range(10):
-                    if Gv[r] == 0.0:
-                        continue
-                    for c in range(10):
-                        Kw[w, r, c] -= fac * Gv[r] * Gv[c]
+                _set_patch_record(rec, w, side, k, cand, cpart[k], N, a_, b_, xi, eta, phi,
+                                  Fx, Fy, Mz, delta, rr, pen, fY, fZ, rx)
+                _add_contact_stiffness(Kw, Gv, w, side, C, pen, proj, gy, gz, gr, glat, gvert)
                 if not static:
-                    C11, C22, C23, C33 = kalker_at(ktab, a_, b_)
-                    ab = a_ * b_
-                    cab = math.sqrt(ab)
-                    f11 = G * ab * C11
-                    f22 = G * ab * C22
-                    f23 = G * ab * cab * C23
-                    f33 = G * ab * ab * C33
-                    # secant of the saturating law relative to linear theory
-                    Fl = math.hypot(f11 * xi, f22 * eta + f23 * phi)
-                    eps = math.hypot(Fx, Fy) / Fl if Fl > 0.0 else 1.0
-                    if eps > 1.0:
-                        eps = 1.0
-                    # slip velocities (V xi, V eta, V phi) per track-frame DOF rate
-                    for r in range(3):
-                        for c in range(6):
-                            J[r, c] = 0.0
-                    J[0, 0] = 1.0
-                    J[0, 4] = rz
-                    J[0, 5] = -ry * sg
-                    J[1, 1] = cd * sg
-                    J[1, 2] = sd
-                    J[1, 3] = (-rz * cd + ry * sd) * sg
-                    J[1, 4] = -rx * sd
-                    J[1, 5] = rx * cd * sg
-                    J[2, 4] = -sd
-                    J[2, 5] = cd * sg
-                    D[0, 0] = f11
-                    D[1, 1] = f22
-                    D[1, 2] = f23
-                    D[2, 1] = -f23
-                    D[2, 2] = f33
-                    sc = eps / V
-                    for r in range(6):
-                        for c in range(6):
-                            acc = 0.0
-                            for i in range(3):
-                                if J[i, r] == 0.0:
-                                    continue
-                                for j in range(3):
-                                    acc += J[i, r] * D[i, j] * J[j, c]
-                            Cw[w, r, c] -= sc * acc
+                    _add_creep_damping(Cw, J, D, w, ktab, G, V, a_, b_, xi, eta, phi, Fx, Fy,
+                                       rx, ry, rz, cd, sd, sg)
 
 
 @njit(cache=True)
@@ -1044,6 +1181,124 @@ def substeps_needed(rec, ws_body, mass, dt):
     return n
 
 
+@njit(cache=True)
+def _wheel_lifted(rec, q, tr, ws_body, lift_limit):
+    """Wheel lift: a wheel carrying nothing (``sum N = 0`` over its patches)
+    while its wheelset has risen more than ``lift_limit`` [m] (the flange
+    height) above the rail."""
+    NW = ws_body.size
+    K2 = rec.shape[2]
+    for w in range(NW):
+        for side in range(2):
+            load = 0.0
+            for k in range(K2):
+                load += rec[w, side, k, PR_N]
+            if load <= 0.0:
+                b = ws_body[w]
+                if q[b, 2] - tr[w, 3 + side] > lift_limit:
+                    return True
+    return False
+
+
+@njit(cache=True)
+def _get_wheel_forces(rec, w, side):
+    """Force of a wheel on its rail from its loaded patches: ``(Y, Q, patches)``,
+    Y [N] lateral outward (``-sum PR_FLAT``), Q [N] vertical down (``sum
+    PR_FVERT``) and the number of patches with ``N > 0``."""
+    K2 = rec.shape[2]
+    Y = 0.0
+    Q = 0.0
+    npatch = 0
+    for k in range(K2):
+        if rec[w, side, k, PR_N] > 0.0:
+            Y -= rec[w, side, k, PR_FLAT]
+            Q += rec[w, side, k, PR_FVERT]
+            npatch += 1
+    return Y, Q, npatch
+
+
+@njit(cache=True)
+def _record_wheelset(out_ws, i_out, w, b, q, v, tr, s_next, pos0):
+    """Sample of wheelset ``w`` (body ``b``): y, z [m], roll, yaw [rad], spin
+    above free rolling [rad/s], position s [m] (``s_next`` the reference's at
+    the end of the step) and the track states (y_t, yrL, yrR, zrL, zrR [m])."""
+    out_ws[i_out, w, 0] = q[b, 1]
+    out_ws[i_out, w, 1] = q[b, 2]
+    out_ws[i_out, w, 2] = q[b, 3]
+    out_ws[i_out, w, 3] = q[b, 5]
+    out_ws[i_out, w, 4] = v[b, 4]
+    out_ws[i_out, w, 5] = s_next + pos0[b, 0] + q[b, 0]
+    out_ws[i_out, w, 6] = tr[w, 0]
+    out_ws[i_out, w, 7] = tr[w, 1]
+    out_ws[i_out, w, 8] = tr[w, 2]
+    out_ws[i_out, w, 9] = tr[w, 3]
+    out_ws[i_out, w, 10] = tr[w, 4]
+
+
+@njit(cache=True)
+def _record_wheel(out_wheel, wsum, i_out, w, side, Y, Q, npatch):
+    """Sample of a wheel: Y, Q [N] and the patch count at the instant, the
+    interval means of Y and Q [N] and the fraction of the interval's steps
+    without load (from ``wsum``, which is then reset for the next interval)."""
+    out_wheel[i_out, w, side, 0] = Y
+    out_wheel[i_out, w, side, 1] = Q
+    out_wheel[i_out, w, side, 2] = npatch
+    cnt = wsum[w, side, 2]
+    out_wheel[i_out, w, side, 3] = wsum[w, side, 0] / cnt if cnt > 0 else Y
+    out_wheel[i_out, w, side, 4] = wsum[w, side, 1] / cnt if cnt > 0 else Q
+    out_wheel[i_out, w, side, 5] = wsum[w, side, 3] / cnt if cnt > 0 else (
+        1.0 if Q <= 0.0 else 0.0)
+    for c4 in range(4):
+        wsum[w, side, c4] = 0.0
+
+
+@njit(cache=True)
+def _record_patches(out_patch, rec, i_out, w, side):
+    """The ``Kout`` most loaded patch records of a wheel (by ``PR_N``), ordered by
+    their position on the wheel (``PR_YW``); empty slots all zeros."""
+    K2 = rec.shape[2]
+    Kout = out_patch.shape[3]
+    used = np.zeros(K2, np.bool_)
+    picked = np.full(Kout, -1, np.int64)
+    for m in range(Kout):
+        best = -1
+        bestN = 0.0
+        for k in range(K2):
+            if not used[k] and rec[w, side, k, PR_N] > bestN:
+                bestN = rec[w, side, k, PR_N]
+                best = k
+        if best < 0:
+            break
+        used[best] = True
+        picked[m] = best
+    for m in range(Kout):
+        for m2 in range(m + 1, Kout):
+            if picked[m] >= 0 and picked[m2] >= 0 and \
+                    rec[w, side, picked[m2], PR_YW] < rec[w, side, picked[m], PR_YW]:
+                tmp = picked[m]
+                picked[m] = picked[m2]
+                picked[m2] = tmp
+    for m in range(Kout):
+        k = picked[m]
+        for f in range(NPR):
+            out_patch[i_out, w, side, m, f] = rec[w, side, k, f] if k >= 0 else 0.0
+
+
+@njit(cache=True)
+def _record_carbody_acc(out_acc, i_out, c, i, v, vprev, q, s_next, pos0, geo, V, dt):
+    """Accelerations of carbody ``c`` (body ``i``) over the last step, by finite
+    difference of its velocities: lateral [m/s^2] with the centripetal ``V^2
+    kappa`` (the body's own track curvature), vertical, roll [rad/s^2], yaw
+    (absolute rate), pitch."""
+    si = s_next + pos0[i, 0] + q[i, 0]
+    _, _, hi, ki = frame_at(geo[0], geo[1], geo[2], geo[3], geo[4], geo[5], si)
+    out_acc[i_out, c, 0] = (v[i, 1] - vprev[c, 1]) / dt + V * V * ki
+    out_acc[i_out, c, 1] = (v[i, 2] - vprev[c, 2]) / dt
+    out_acc[i_out, c, 2] = (v[i, 3] - vprev[c, 3]) / dt
+    out_acc[i_out, c, 3] = (v[i, 5] - vprev[c, 5]) / dt
+    out_acc[i_out, c, 4] = (v[i, 4] - vprev[c, 4]) / dt
+
+
 # nogil: the job's monitor thread (lease, cancel flag, time limits) runs
 # while a chunk is being integrated
 @njit(cache=True, nogil=True)
@@ -1071,12 +1326,18 @@ def run_chunk(n_steps, rec_every, i_out, q, v, tr, trd, estate, t0, s_start, dt,
     panel changed 28 % when the step was halved).  Returns ``(status,
     steps_done, i_out)``; on a failure the state is the one of the failing
     step.
+
+    Per step: the substeps (:func:`step`), the wheel-lift check
+    (:func:`_wheel_lifted`), the wheel forces (:func:`_get_wheel_forces`,
+    summed once a step, for the interval means and the sample); per sample:
+    :func:`_record_wheelset`, :func:`_record_wheel`, :func:`_record_patches`,
+    :func:`_record_carbody_acc` and the body displacements.
     """
     NW = ws_body.size
     NB = mass.size
-    Kout = out_patch.shape[3]
-    K2 = rec.shape[2]
     vprev = np.empty((carbodies.size, 6))
+    # this step's (Y, Q, patches) of every wheel
+    wnow = np.empty((NW, 2, 3))
     status = ST_OK
     done = 0
     most_sub = 1
@@ -1098,26 +1359,15 @@ def run_chunk(n_steps, rec_every, i_out, q, v, tr, trd, estate, t0, s_start, dt,
                           F, Fr, Cw, Kw, kfac, rec, cg, ok)
             if status != ST_OK:
                 return status, done, i_out
-        # wheel lift: a wheel carrying nothing while its wheelset has risen
-        # more than the flange height above the rail
-        for w in range(NW):
-            for side in range(2):
-                load = 0.0
-                for k in range(K2):
-                    load += rec[w, side, k, PR_N]
-                if load <= 0.0:
-                    b = ws_body[w]
-                    if q[b, 2] - tr[w, 3 + side] > lift_limit:
-                        return ST_LIFT, done, i_out
+        if _wheel_lifted(rec, q, tr, ws_body, lift_limit):
+            return ST_LIFT, done, i_out
         done += 1
         for w in range(NW):
             for side in range(2):
-                Ys = 0.0
-                Qs = 0.0
-                for k in range(K2):
-                    if rec[w, side, k, PR_N] > 0.0:
-                        Ys -= rec[w, side, k, PR_FLAT]
-                        Qs += rec[w, side, k, PR_FVERT]
+                Ys, Qs, npatch = _get_wheel_forces(rec, w, side)
+                wnow[w, side, 0] = Ys
+                wnow[w, side, 1] = Qs
+                wnow[w, side, 2] = npatch
                 wsum[w, side, 0] += Ys
                 wsum[w, side, 1] += Qs
                 wsum[w, side, 2] += 1.0
@@ -1127,73 +1377,16 @@ def run_chunk(n_steps, rec_every, i_out, q, v, tr, trd, estate, t0, s_start, dt,
             out_t[i_out] = t + dt
             out_sub[i_out] = most_sub
             most_sub = 1
+            s_next = s_ref + V * dt
             for w in range(NW):
-                b = ws_body[w]
-                out_ws[i_out, w, 0] = q[b, 1]
-                out_ws[i_out, w, 1] = q[b, 2]
-                out_ws[i_out, w, 2] = q[b, 3]
-                out_ws[i_out, w, 3] = q[b, 5]
-                out_ws[i_out, w, 4] = v[b, 4]
-                out_ws[i_out, w, 5] = s_ref + V * dt + pos0[b, 0] + q[b, 0]
-                out_ws[i_out, w, 6] = tr[w, 0]
-                out_ws[i_out, w, 7] = tr[w, 1]
-                out_ws[i_out, w, 8] = tr[w, 2]
-                out_ws[i_out, w, 9] = tr[w, 3]
-                out_ws[i_out, w, 10] = tr[w, 4]
+                _record_wheelset(out_ws, i_out, w, ws_body[w], q, v, tr, s_next, pos0)
                 for side in range(2):
-                    Y = 0.0
-                    Q = 0.0
-                    npatch = 0
-                    for k in range(K2):
-                        if rec[w, side, k, PR_N] > 0.0:
-                            # force of the wheel on the rail: lateral outward, vertical down
-                            Y -= rec[w, side, k, PR_FLAT]
-                            Q += rec[w, side, k, PR_FVERT]
-                            npatch += 1
-                    out_wheel[i_out, w, side, 0] = Y
-                    out_wheel[i_out, w, side, 1] = Q
-                    out_wheel[i_out, w, side, 2] = npatch
-                    cnt = wsum[w, side, 2]
-                    out_wheel[i_out, w, side, 3] = wsum[w, side, 0] / cnt if cnt > 0 else Y
-                    out_wheel[i_out, w, side, 4] = wsum[w, side, 1] / cnt if cnt > 0 else Q
-                    out_wheel[i_out, w, side, 5] = wsum[w, side, 3] / cnt if cnt > 0 else (
-                        1.0 if Q <= 0.0 else 0.0)
-                    for c4 in range(4):
-                        wsum[w, side, c4] = 0.0
-                    # the Kout most loaded patches, ordered by position on the wheel
-                    used = np.zeros(K2, np.bool_)
-                    picked = np.full(Kout, -1, np.int64)
-                    for m in range(Kout):
-                        best = -1
-                        bestN = 0.0
-                        for k in range(K2):
-                            if not used[k] and rec[w, side, k, PR_N] > bestN:
-                                bestN = rec[w, side, k, PR_N]
-                                best = k
-                        if best < 0:
-                            break
-                        used[best] = True
-                        picked[m] = best
-                    for m in range(Kout):
-                        for m2 in range(m + 1, Kout):
-                            if picked[m] >= 0 and picked[m2] >= 0 and \
-                                    rec[w, side, picked[m2], PR_YW] < rec[w, side, picked[m], PR_YW]:
-                                tmp = picked[m]
-                                picked[m] = picked[m2]
-                                picked[m2] = tmp
-                    for m in range(Kout):
-                        k = picked[m]
-                        for f in range(NPR):
-                            out_patch[i_out, w, side, m, f] = rec[w, side, k, f] if k >= 0 else 0.0
+                    _record_wheel(out_wheel, wsum, i_out, w, side, wnow[w, side, 0],
+                                  wnow[w, side, 1], wnow[w, side, 2])
+                    _record_patches(out_patch, rec, i_out, w, side)
             for c in range(carbodies.size):
-                i = carbodies[c]
-                si = s_ref + V * dt + pos0[i, 0] + q[i, 0]
-                _, _, hi, ki = frame_at(geo[0], geo[1], geo[2], geo[3], geo[4], geo[5], si)
-                out_acc[i_out, c, 0] = (v[i, 1] - vprev[c, 1]) / dt + V * V * ki
-                out_acc[i_out, c, 1] = (v[i, 2] - vprev[c, 2]) / dt
-                out_acc[i_out, c, 2] = (v[i, 3] - vprev[c, 3]) / dt
-                out_acc[i_out, c, 3] = (v[i, 5] - vprev[c, 5]) / dt
-                out_acc[i_out, c, 4] = (v[i, 4] - vprev[c, 4]) / dt
+                _record_carbody_acc(out_acc, i_out, c, carbodies[c], v, vprev, q, s_next, pos0,
+                                    geo, V, dt)
             for i in range(NB):
                 for r in range(6):
                     out_body[i_out, i, r] = q[i, r]

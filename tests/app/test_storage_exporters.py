@@ -114,3 +114,35 @@ def test_trace_file_holds_the_channels_and_their_metadata():
     assert meta == back == {"index": "s", "channels": ["s", "y"], "units": {"s": "m", "y": "N"},
                             "description": {"y": "a force"}, "length": 2}
     np.testing.assert_array_equal(channels["y"], [2.0, 3.0])
+
+
+def _literal_values(tp) -> set:
+    """The values of every ``Literal`` inside a (possibly Annotated / Optional) type."""
+    from typing import Literal, get_args, get_origin
+
+    if get_origin(tp) is Literal:
+        return set(get_args(tp))
+    found = set()
+    for arg in get_args(tp):
+        found |= _literal_values(arg)
+    return found
+
+
+def test_download_routes_accept_every_registered_format():
+    """The outputs route, the signed-URL request and the signed file route take the
+    formats the exporter registry has, no more and no fewer (profile formats included)."""
+    from typing import get_type_hints
+
+    from app.api.routes.outputs import download_output
+    from app.web.routes import SignedUrlRequest, signed_job_output
+
+    registered = {fmt for _, fmt in exporters.EXPORTERS}
+    assert {"profile_csv", "whl", "svg", "npz"} <= registered
+    accepted = {
+        "outputs route": get_type_hints(download_output, include_extras=True)["format"],
+        "signed-URL request": SignedUrlRequest.model_fields["format"].annotation,
+        "signed file route": get_type_hints(signed_job_output, include_extras=True)["format"],
+    }
+    for where, tp in accepted.items():
+        assert _literal_values(tp) == registered, where
+    assert len(exporters.EXPORT_FORMATS) == len(registered)

@@ -17,7 +17,13 @@ from app.api.etags import (
     strong_etag,
 )
 from app.api.problems import ProblemException
-from app.exporters import ExportError, ExportParams, formats_for, get_exporter
+from app.exporters import (
+    EXPORT_FORMATS,
+    ExportError,
+    ExportParams,
+    formats_for,
+    get_exporter,
+)
 from app.schemas.outputs import OutputLinks, OutputList, OutputOut
 from app.services import jobs as service
 
@@ -77,8 +83,7 @@ def download_output(
     session: SessionDep,
     settings: SettingsDep,
     caller: CallerDep,
-    format: Annotated[Literal["json", "csv", "npz", "png", "svg", "whl", "ban", "prw", "prr",
-                              "profile_csv", "profile_json"] | None, Query(
+    format: Annotated[Literal[EXPORT_FORMATS] | None, Query(
         description="Export format; which ones an output offers is in its `formats`")] = None,
     channels: Annotated[str | None, Query(max_length=2000,
                                           description="Comma-separated channel names")] = None,
