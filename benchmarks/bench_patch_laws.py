@@ -25,7 +25,6 @@ import time
 
 import numpy as np
 
-from simcore.contact import fastrip as fastrip_module
 from simcore.contact.fastrip import fastrip
 from simcore.contact.fastsim import fastsim, fastsim_strips
 from simcore.contact.hertz import hertz_fast, youngs_modulus
@@ -161,7 +160,7 @@ def fastrip_rows():
                        NU, nx=n, ny=n)
 
             t_vec = best_time(vec, x, repeats=2)
-            iters = fastrip_module.LAST_ITERATIONS if fn is fastrip else 0
+            iters = vec(x).iterations if fn is fastrip else 0
             t_one = best_time(loop, one, repeats=1)
             out.append((f"{name} {n} x {n}", P / t_vec, P_one / t_one, iters))
     return out

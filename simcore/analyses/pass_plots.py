@@ -285,11 +285,11 @@ def wheel_wear_contour_png(wear, key_points: dict) -> bytes | None:
 
 def contact_position_png(rec, key_points: dict) -> bytes:
     """S of every loaded patch against the wheelset's position, coloured by N [kN]."""
-    from simcore.dynamics import patch_record as kn
+    from simcore.dynamics import patch_record as pr
 
     NW = rec.ws.shape[1]
-    N = rec.patch[..., kn.PR_N]
-    S = rec.patch[..., kn.PR_YW]
+    N = rec.patch[..., pr.PR_N]
+    S = rec.patch[..., pr.PR_YW]
     nmax = float(N.max()) / 1e3 if N.size else 1.0
     fig, axes = plt.subplots(NW, 2, figsize=(11, 1.9 * NW + 1.0), sharex=True, sharey=True,
                              squeeze=False)

@@ -1036,7 +1036,7 @@ WHEEL_CHANNELS = {
 
 
 def _run_trace(rec, wear, ctx, lead: float, to_turnout: dict | None = None) -> Trace:
-    from simcore.dynamics import kernels as kn
+    from simcore.dynamics import patch_record as pr
 
     NW = rec.ws.shape[1]
     ch, units, desc = {}, {}, {}
@@ -1055,7 +1055,7 @@ def _run_trace(rec, wear, ctx, lead: float, to_turnout: dict | None = None) -> T
             "turnout's own coordinate (positive toward the crossing)")
     pw = wear.patches
     P = rec.patch
-    N = P[..., kn.PR_N]
+    N = P[..., pr.PR_N]
     main = np.argmax(N, axis=3)                        # (n, NW, 2)
     has = np.take_along_axis(N, main[..., None], 3)[..., 0] > 0
 
@@ -1079,9 +1079,9 @@ def _run_trace(rec, wear, ctx, lead: float, to_turnout: dict | None = None) -> T
         "T_gamma_per_area": np.maximum(x_max, 0.0),
         "usfd_regime": np.where(x_max >= 0.0, regime, -1),
         "usfd_rate": np.sum(np.where(loaded, pw["usfd_mass_per_m"], 0.0), axis=3),
-        "contact_S": at_main(kn.PR_YW), "contact_angle": at_main(kn.PR_DELTA),
-        "rolling_radius": at_main(kn.PR_R), "rail_y": at_main(kn.PR_YR),
-        "rail_part": np.where(has, at_main(kn.PR_PART), 0.0),
+        "contact_S": at_main(pr.PR_YW), "contact_angle": at_main(pr.PR_DELTA),
+        "rolling_radius": at_main(pr.PR_R), "rail_y": at_main(pr.PR_YR),
+        "rail_part": np.where(has, at_main(pr.PR_PART), 0.0),
         "p0_max": np.max(np.where(loaded, pw["p0"], 0.0), axis=3),
         "rcf_damage": np.sum(np.where(loaded, pw["rcf_damage"], 0.0), axis=3),
     }

@@ -93,6 +93,8 @@ Cost: ``nx^2`` per strip and iteration (FASTSIM: ``nx`` per strip, once), some
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from simcore.contact.fastsim import FastsimResult, _as_patches, _check_grid, _check_physics
@@ -104,10 +106,21 @@ FASTRIP_TOL = 1e-6
 #: Default largest number of extragradient iterations.
 FASTRIP_MAX_SWEEPS = 5000
 _TINY = 1e-300
-#: Iterations used by the last call (largest over its blocks; a diagnostic for the
-#: benchmark, not thread-safe).
-LAST_ITERATIONS = 0
 _CHUNK_ROWS = 1024  # strips per vectorised block (temporaries: about 10 x rows x nx floats)
+
+
+@dataclass(frozen=True)
+class FastripResult(FastsimResult):
+    """A :class:`~simcore.contact.fastsim.FastsimResult` with the solver's diagnostic.
+
+    Attributes
+    ----------
+    iterations : int
+        Extragradient iterations the call used (the largest over its blocks of
+        strips); at most ``max_sweeps``.
+    """
+
+    iterations: int = 0
 
 
 def _strip_matrix(nx: int) -> np.ndarray:
@@ -236,8 +249,9 @@ def fastrip(a, b, N, xi, eta, phi, mu, G, nu, nx=25, ny=25, distribution=False,
 
     Returns
     -------
-    FastsimResult
-        Forces on the wheel [N], moment [N m]; fields as FASTSIM's.
+    FastripResult
+        Forces on the wheel [N], moment [N m]; fields as FASTSIM's, and the
+        iterations used (``iterations``).
 
     Raises
     ------
@@ -302,9 +316,6 @@ def fastrip(a, b, N, xi, eta, phi, mu, G, nu, nx=25, ny=25, distribution=False,
         tx[s:e], ty[s:e], used = _solve_strips(B, wx[s:e], wy[s:e], g[s:e], lx[s:e],
                                                ly[s:e], tol, int(max_sweeps))
         iterations = max(iterations, used)
-
-    global LAST_ITERATIONS
-    LAST_ITERATIONS = iterations
     tx3 = tx.reshape(P, ny, nx)
     ty3 = ty.reshape(P, ny, nx)
     dA = (h * dy[:, None])[:, :, None]
@@ -316,7 +327,7 @@ def fastrip(a, b, N, xi, eta, phi, mu, G, nu, nx=25, ny=25, distribution=False,
     Fy[zero] = 0.0
     Mz[zero] = 0.0
     if not distribution:
-        return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz)
+        return FastripResult(Fx=Fx, Fy=Fy, Mz=Mz, iterations=iterations)
     sx = (wx + lx[:, None] * (tx @ B.T)).reshape(P, ny, nx)
     sy = (wy + ly[:, None] * (ty @ B.T)).reshape(P, ny, nx)
     slip = (tx3 ** 2 + ty3 ** 2) >= (bound ** 2) * (1 - 1e-9)
@@ -325,6 +336,7 @@ def fastrip(a, b, N, xi, eta, phi, mu, G, nu, nx=25, ny=25, distribution=False,
     sy = np.where(slip, sy, 0.0)
     keep = active.astype(float)
     k3 = keep[:, None, None]
-    return FastsimResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x * k3, y=y * keep[:, None],
+    return FastripResult(Fx=Fx, Fy=Fy, Mz=Mz, x=x * k3, y=y * keep[:, None],
                          dx=h * keep[:, None], dy=dy * keep, p=p * k3, px=tx3 * k3,
-                         py=ty3 * k3, sx=sx * k3, sy=sy * k3, slip=slip & active[:, None, None])
+                         py=ty3 * k3, sx=sx * k3, sy=sy * k3, slip=slip & active[:, None, None],
+                         iterations=iterations)

@@ -19,6 +19,7 @@ import numpy as np
 
 from simcore.contact.tables import JUMP_TOLERANCE
 from simcore.dynamics import kernels as kn
+from simcore.dynamics.patch_record import NPR
 from simcore.dynamics.creep_kernels import LAW_CODES, kalker_table
 from simcore.dynamics.route import PlanGrid
 from simcore.dynamics.system import System
@@ -152,7 +153,7 @@ class _Model:
         self.Cw = np.zeros((NW, 6, 6))
         self.Kw = np.zeros((NW, 10, 10))
         self.kfac = np.ones((NW, 2))
-        self.rec = np.zeros((NW, 2, self.K2, kn.NPR))
+        self.rec = np.zeros((NW, 2, self.K2, NPR))
         self.cg = np.zeros((NW, 2, self.K2, kn.NCG))
         self.ok = np.ones(NW, np.int64)
         self.track = settings.track.array()
@@ -399,7 +400,7 @@ def run(system: System, geo: PlanGrid, tables, V: float, s_start: float, s_end: 
     out_ws = np.zeros((n_out, NW, 11))
     out_wheel = np.zeros((n_out, NW, 2, 6))
     wsum = np.zeros((NW, 2, 4))
-    out_patch = np.zeros((n_out, NW, 2, K, kn.NPR))
+    out_patch = np.zeros((n_out, NW, 2, K, NPR))
     out_acc = np.zeros((n_out, NC, 5))
     out_body = np.zeros((n_out, NB, 6))
     out_sub = np.ones(n_out, np.int64)

@@ -11,7 +11,7 @@ import pytest
 from simcore.contact.creep_laws import creep_forces
 from simcore.contact.creep_options import (ANALYSIS_OPTIONS, DYNAMICS_OPTIONS,
                                            validate_creep_options)
-from simcore.contact.fastrip import _strip_matrix, fastrip, strip_parameters
+from simcore.contact.fastrip import FASTRIP_MAX_SWEEPS, _strip_matrix, fastrip, strip_parameters
 from simcore.contact.kalker import kalker_coefficients, linear_creep_forces
 from simcore.errors import ContactError
 
@@ -208,3 +208,18 @@ def test_contact_analysis_runs_with_fastrip():
         assert fr["force_vertical"] == pytest.approx(fs["force_vertical"], rel=1e-6)
         assert fr["force_longitudinal"] != fs["force_longitudinal"]
         assert abs(fr["force_lateral"]) <= 0.3 * fr["force_vertical"] * (1 + 1e-9)
+
+
+def test_iterations_are_returned_as_a_diagnostic():
+    """Each result carries its own call's iteration count (no module state): a call
+    capped at 3 sweeps reports 3 between two uncapped ones, which report theirs."""
+    from simcore.contact.fastrip import FastripResult
+
+    a, b, N = 6e-3, 4e-3, 60e3
+    first = fastrip(a, b, N, 2e-3, 1e-3, 0.0, MU, G, NU, nx=10, ny=10)
+    capped = fastrip(a, b, N, 2e-3, 1e-3, 0.0, MU, G, NU, nx=10, ny=10, max_sweeps=3)
+    again = fastrip(a, b, N, 2e-3, 1e-3, 0.0, MU, G, NU, nx=10, ny=10)
+    assert isinstance(first, FastripResult) and isinstance(capped, FastripResult)
+    assert capped.iterations == 3
+    assert 3 < first.iterations == again.iterations <= FASTRIP_MAX_SWEEPS
+    np.testing.assert_array_equal(first.Fx, again.Fx)

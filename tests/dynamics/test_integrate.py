@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 
-from simcore.dynamics import kernels as kn
+from simcore.constants import GRAVITY
+from simcore.dynamics import patch_record as pr
 from simcore.dynamics.integrate import RunSettings, TrackModel, run
 from simcore.errors import Cancelled, DerailmentError, DivergenceError, OffTableError
 from tests.dynamics.conftest import (
     curve_from, plain_geometry, plain_tables, system_of)
 
-GRAV = kn.GRAVITY
+GRAV = GRAVITY
 
 
 def settings(**kw):
@@ -36,9 +37,9 @@ def test_centred_on_straight_track_no_net_creep_forces(two_axle):
     opposite longitudinal force: CONTACT's two-lobed patch has the same
     internal slip, docs/research §4.)"""
     rec = run(two_axle, plain_geometry(), [plain_tables()], 30.0, 10.0, 60.0, settings())
-    N = rec.patch[..., kn.PR_N]
-    Fx = rec.patch[..., kn.PR_FX].sum(axis=-1)
-    Fy = rec.patch[..., kn.PR_FY].sum(axis=-1)
+    N = rec.patch[..., pr.PR_N]
+    Fx = rec.patch[..., pr.PR_FX].sum(axis=-1)
+    Fy = rec.patch[..., pr.PR_FY].sum(axis=-1)
     assert np.abs(Fx).max() < 1e-3 * N.max()
     np.testing.assert_allclose(Fy[..., 0], Fy[..., 1], atol=1e-3 * N.max())  # symmetric
     assert np.abs(rec.ws[:, :, 0]).max() < 1e-9
@@ -73,10 +74,10 @@ def test_sharp_curve_puts_the_leading_outer_wheel_on_its_flange(two_axle):
     geo = plain_geometry(curve_from(20.0, 150.0, left=True))
     rec = run(two_axle, geo, [plain_tables()], 10.0, 10.0, 70.0, settings())
     outer = rec.patch[-1, 0, 1]  # leading wheelset, right (outer) wheel
-    loaded = outer[:, kn.PR_N] > 0
-    assert np.degrees(outer[loaded, kn.PR_DELTA]).max() > 20.0  # on the flange
+    loaded = outer[:, pr.PR_N] > 0
+    assert np.degrees(outer[loaded, pr.PR_DELTA]).max() > 20.0  # on the flange
     inner = rec.patch[-1, 0, 0]
-    assert np.degrees(inner[inner[:, kn.PR_N] > 0, kn.PR_DELTA]).max() < 10.0
+    assert np.degrees(inner[inner[:, pr.PR_N] > 0, pr.PR_DELTA]).max() < 10.0
 
 
 def test_halving_the_step_changes_peak_forces_little(two_axle):

@@ -7,13 +7,14 @@ import math
 import numpy as np
 
 from simcore.dynamics import kernels as kn
+from simcore.dynamics import patch_record as pr
 from simcore.indices.quality import step_size
 
 
 def _rec(N, pen, NW=1, K2=3):
-    rec = np.zeros((NW, 2, K2, kn.NPR))
-    rec[0, 1, 0, kn.PR_N] = N
-    rec[0, 1, 0, kn.PR_PEN] = pen
+    rec = np.zeros((NW, 2, K2, pr.NPR))
+    rec[0, 1, 0, pr.PR_N] = N
+    rec[0, 1, 0, pr.PR_PEN] = pen
     return rec
 
 
@@ -35,9 +36,9 @@ def test_substeps_follow_the_contact_period():
 
 def test_the_step_check_counts_the_substeps():
     n = 4
-    patch = np.zeros((n, 1, 2, 3, kn.NPR))
-    patch[:, 0, 1, 0, kn.PR_N] = 1.0e6
-    patch[:, 0, 1, 0, kn.PR_PEN] = 1.0e-4
+    patch = np.zeros((n, 1, 2, 3, pr.NPR))
+    patch[:, 0, 1, 0, pr.PR_N] = 1.0e6
+    patch[:, 0, 1, 0, pr.PR_PEN] = 1.0e-4
     s_w = np.zeros((n, 1))
     dt = 2.5e-4
     coarse = step_size(patch, [1400.0], dt, s_w, 10.0)
