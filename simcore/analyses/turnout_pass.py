@@ -42,6 +42,7 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationInfo, field_valida
 import simcore
 from simcore.analyses.base import (AnalysisKind, AnalysisResult, DeferredFigures, Trace,
                                    checkpoint, json_float)
+from simcore.constants import GRAVITY, STEEL_G, STEEL_NU
 from simcore.contact.creep_options import (DYNAMICS_OPTIONS, options_json_schema,
                                            validate_creep_options)
 from simcore.indices import quality as qc
@@ -734,12 +735,36 @@ def simulate(case: TurnoutPassCase, on_progress=None, should_stop=None, *, base_
         With ``quality.fail_on_warnings`` when a quality check is flagged;
         ``partial`` holds the complete result.
     """
-    from simcore.dynamics.integrate import RunSettings, run
-    from simcore.dynamics.route import PlanGrid
-    from simcore.dynamics.system import assemble
     from simcore.errors import SimcoreError
 
     report = on_progress or (lambda f, s: None)
+    setup = _prepare(case, report, should_stop, base_dir, cache_dir)
+    geo, s_start, s_end = _run_span(case, setup)
+    t0 = time.perf_counter()
+    try:
+        rec = _integrate(case, setup, geo, s_start, s_end, report, should_stop)
+        t_run = time.perf_counter() - t0
+        checkpoint(should_stop)
+        result = _evaluate(case, setup, rec, t_run, report=report, should_stop=should_stop)
+    except SimcoreError as exc:
+        _locate_off_table(exc, setup.route)
+        partial_record = getattr(exc, "record", None)
+        if partial_record is None and "rec" in locals():
+            partial_record = rec  # cancelled after the integration
+        _attach_partial(exc, case, setup, partial_record, time.perf_counter() - t0)
+        raise
+    _refuse_quality_warnings(case, result)
+    report(1.0, "done")
+    return result
+
+
+def _prepare(case: TurnoutPassCase, report, should_stop, base_dir, cache_dir) -> _Setup:
+    """Route, vehicle, wheels, system and contact tables of a case, and the run
+    settings (sample spacing ``output.sample_spacing`` [m] as a whole number of
+    steps of ``numerics.time_step`` [s] at the case's speed [m/s])."""
+    from simcore.dynamics.integrate import RunSettings
+    from simcore.dynamics.system import assemble
+
     t_start = time.perf_counter()
     report(0.0, "setup")
     route = case.turnout.build(base_dir)
@@ -764,30 +789,40 @@ def simulate(case: TurnoutPassCase, on_progress=None, should_stop=None, *, base_
                            friction=case.friction, law_params=case.creep_law.law_params(),
                            track=case.track.track_model())
     x_ws = np.array([system.pos0[b, 0] for b in system.ws_body])
-    lead, x_min = float(x_ws.max()), float(x_ws.min())
+    lead = float(x_ws.max())
+    return _Setup(route, vehicle, wheel_info, system, wheels, tables, table_info, settings,
+                  lead, every, t_tables)
+
+
+def _run_span(case: TurnoutPassCase, setup: _Setup):
+    """``(geo, s_start, s_end)``: the plan grid the run needs and the positions [m]
+    of the vehicle frame from which its leading wheelset starts at ``run_from``
+    to where its last wheelset stops at ``run_to`` (default: the route's ends)."""
+    from simcore.dynamics.route import PlanGrid
+
+    route, system, lead = setup.route, setup.system, setup.lead
+    adapter = RouteAdapter(route, case.numerics.section_spacing)
+    x_ws = np.array([system.pos0[b, 0] for b in system.ws_body])
+    x_min = float(x_ws.min())
     a = 0.0 if case.run_from is None else case.run_from
     b = route.length if case.run_to is None else case.run_to
     margin = (lead - x_min) + 20.0
     geo = PlanGrid.from_route(adapter, a - lead - margin, b + margin, 0.01)
-    setup = _Setup(route, vehicle, wheel_info, system, wheels, tables, table_info, settings,
-                   lead, every, t_tables)
-    # run(): positions of the vehicle frame; its last wheelset stops at s_end
-    s_start = a - lead
-    s_end = b - lead + x_min
-    t0 = time.perf_counter()
-    try:
-        rec = run(system, geo, tables, V, s_start, s_end, settings,
-                  on_progress=lambda f, st: report(0.3 + 0.6 * f, st), should_stop=should_stop)
-        t_run = time.perf_counter() - t0
-        checkpoint(should_stop)
-        result = _evaluate(case, setup, rec, t_run, report=report, should_stop=should_stop)
-    except SimcoreError as exc:
-        _locate_off_table(exc, route)
-        partial_record = getattr(exc, "record", None)
-        if partial_record is None and "rec" in locals():
-            partial_record = rec  # cancelled after the integration
-        _attach_partial(exc, case, setup, partial_record, time.perf_counter() - t0)
-        raise
+    return geo, a - lead, b - lead + x_min
+
+
+def _integrate(case: TurnoutPassCase, setup: _Setup, geo, s_start: float, s_end: float,
+               report, should_stop):
+    """The time integration (:func:`simcore.dynamics.integrate.run`): the run record."""
+    from simcore.dynamics.integrate import run
+
+    return run(setup.system, geo, setup.tables, case.speed, s_start, s_end, setup.settings,
+               on_progress=lambda f, st: report(0.3 + 0.6 * f, st), should_stop=should_stop)
+
+
+def _refuse_quality_warnings(case: TurnoutPassCase, result: AnalysisResult) -> None:
+    """With ``quality.fail_on_warnings``, raise a QualityError holding the complete
+    result (marked partial) when a quality check is flagged."""
     flags = result.summary["quality"]["flags"]
     if case.quality.fail_on_warnings and flags:
         exc = qc.QualityError(flags)
@@ -795,8 +830,6 @@ def simulate(case: TurnoutPassCase, on_progress=None, should_stop=None, *, base_
         result.summary["partial_reason"] = str(exc)
         exc.partial = result
         raise exc
-    report(1.0, "done")
-    return result
 
 
 #: Margin [m] beyond the wheelsets' extreme positions within which the tables are built.
@@ -864,23 +897,21 @@ def refuse_inert_support_stiffness(case: TurnoutPassCase, tables) -> None:
 def _evaluate(case: TurnoutPassCase, setup: _Setup, rec, t_run: float, *, report=None,
               should_stop=None, partial_reason: str | None = None, archard: bool = True,
               figures: bool = True) -> AnalysisResult:
-    """Wear, indices, quality, panels, traces and figures of a run record."""
+    """Wear, indices, quality, panels, traces and figures of a run record.
+
+    In order: the pass context (:func:`_pass_context`), the wear of every patch
+    (:func:`simcore.wear.pass_wear.pass_wear`), the EN 14363 indices of the
+    forces low-passed at ``FORCE_LOWPASS_HZ``, the quality checks
+    (:func:`_quality`), the summary (:func:`_summary`), the traces
+    (:func:`_traces`) and the figures (:func:`_figures`, rendered when first read).
+    """
     from simcore.indices.filtering import FORCE_LOWPASS_HZ
-    from simcore.indices.panels import panel_summary, turnout_panels
     from simcore.indices.pass_indices import FilteredRecord, indices_summary
-    from simcore.wear.pass_wear import PassContext, PassWearOptions, pass_wear
+    from simcore.wear.pass_wear import PassWearOptions, pass_wear
 
     report = report or (lambda f, s: None)
-    route, vehicle, system, lead = setup.route, setup.vehicle, setup.system, setup.lead
-    V, dt, every = case.speed, case.numerics.time_step, setup.every
     report(0.9, "wear")
-    NW = system.n_wheelsets
-    radii = [[wc.radius_left, wc.radius_right] for wc in setup.wheels]
-    q_static = rec.wheel_static
-    ctx = PassContext(V=V, ds=V * dt * every, mu=case.friction, G=2.1e11 / (2 * 1.28), nu=0.28,
-                      wheel_radius=radii, part_names=setup.tables[0].part_names,
-                      axle_load=[float(q_static[w].sum()) for w in range(NW)],
-                      static_wheel_load=q_static.tolist(), freight=case.vehicle.is_freight)
+    ctx = _pass_context(case, setup, rec)
     options = PassWearOptions(zone_rule=case.wear.zone_rule,
                               zone_threshold=case.wear.zone_threshold,
                               usfd_convention=case.wear.usfd_convention)
@@ -888,19 +919,91 @@ def _evaluate(case: TurnoutPassCase, setup: _Setup, rec, t_run: float, *, report
     checkpoint(should_stop)
     indices = indices_summary(rec, ctx, lowpass_hz=FORCE_LOWPASS_HZ)
     filtered = FilteredRecord(rec, ctx, FORCE_LOWPASS_HZ)
-    to_turnout = turnout_coordinates(route)
+    to_turnout = turnout_coordinates(setup.route)
+    quality = _quality(case, setup, rec, ctx, wear, to_turnout, FORCE_LOWPASS_HZ)
+    summary = _summary(case, setup, rec, t_run, ctx, wear, indices, filtered, quality,
+                       to_turnout, partial_reason)
+    traces = _traces(case, rec, wear, ctx, setup.lead, to_turnout)
+    figs = _figures(setup, rec, wear, ctx) if case.output.figures and figures else {}
+    return AnalysisResult(summary=summary, traces=traces, figures=figs,
+                          metrics=_metrics(summary))
+
+
+def _pass_context(case: TurnoutPassCase, setup: _Setup, rec):
+    """What the wear and index code needs of the run besides its record: speed
+    [m/s], sample spacing [m], friction, steel's shear modulus [Pa] and Poisson's
+    ratio (:mod:`simcore.constants`), wheel radii [m], rail part names, the
+    static axle and wheel loads [N] and whether the vehicle is a freight one."""
+    from simcore.wear.pass_wear import PassContext
+
+    NW = setup.system.n_wheelsets
+    radii = [[wc.radius_left, wc.radius_right] for wc in setup.wheels]
+    q_static = rec.wheel_static
+    V, dt = case.speed, case.numerics.time_step
+    return PassContext(V=V, ds=V * dt * setup.every, mu=case.friction, G=STEEL_G,
+                       nu=STEEL_NU, wheel_radius=radii,
+                       part_names=setup.tables[0].part_names,
+                       axle_load=[float(q_static[w].sum()) for w in range(NW)],
+                       static_wheel_load=q_static.tolist(), freight=case.vehicle.is_freight)
+
+
+def _quality(case: TurnoutPassCase, setup: _Setup, rec, ctx, wear, to_turnout: dict,
+             lowpass_hz: float) -> dict:
+    """The quality block (:func:`simcore.indices.quality.quality_block`); a flag or
+    check that names a route position ``s_m`` [m] also gets it in the turnout's
+    coordinates (:func:`turnout_coordinates`)."""
+    system = setup.system
     table_y = np.array([[setup.tables[t].y[0], setup.tables[t].y[-1]]
-                        for t in setup.system.ws_table])
+                        for t in system.ws_table])
     quality = qc.quality_block(rec, ctx, p0=wear.patches["p0"], loaded=wear.patches["loaded"],
                                table_y=table_y, wheelset_mass=system.mass[system.ws_body],
-                               time_step=dt, options=case.quality.options(),
-                               lowpass_hz=FORCE_LOWPASS_HZ)
+                               time_step=case.numerics.time_step,
+                               options=case.quality.options(), lowpass_hz=lowpass_hz)
     for item in [*quality["flags"], *quality["checks"].values()]:
         where = item.get("where")
         if isinstance(where, dict) and where.get("s_m") is not None:
             where.update({k: json_float(f(where["s_m"])) for k, f in to_turnout.items()})
+    return quality
+
+
+#: What the pass model leaves out, stated in every summary.
+SIMPLIFICATIONS = (
+    "constant speed; rigid wheelsets and bodies; no track irregularities",
+    "contact geometry from rigid (s, y) tables: wheelset yaw enters the creepages "
+    "and the contact point's lead, not the table search",
+    "flange-back (check rail) gaps are horizontal; their vertical-position "
+    "dependence is neglected",
+    "massless rails (and track piece) on springs and dampers per wheelset when the "
+    "moving track model is chosen",
+)
+
+
+def _run_block(case: TurnoutPassCase, setup: _Setup, rec, t_run: float) -> dict:
+    """The summary's ``run``: speed, numerics, the span the leading wheelset ran
+    [m], simulated and wall times [s] and the contact tables used."""
+    V, dt = case.speed, case.numerics.time_step
+    lead_pos = rec.s_ref + setup.lead
+    return {"speed": V, "speed_kmh": case.speed_kmh, "friction": case.friction,
+            "creep_law": case.creep_law.law,
+            "creep_law_params": list(setup.settings.law_params),
+            "track_model": case.track.model, "time_step": dt, "steps": int(rec.steps),
+            "output_spacing": V * dt * setup.every, "samples": int(rec.t.size),
+            "lead_from": float(lead_pos[0]), "lead_to": float(lead_pos[-1]),
+            "simulated_time": float(rec.t[-1]) if rec.t.size else 0.0,
+            "wall_time_tables": setup.t_tables, "wall_time_integration": t_run,
+            "real_time_ratio": (float(rec.t[-1]) / t_run) if t_run > 0 and rec.t.size
+            else None,
+            "contact_tables": setup.table_info}
+
+
+def _summary(case: TurnoutPassCase, setup: _Setup, rec, t_run: float, ctx, wear, indices,
+             filtered, quality: dict, to_turnout: dict, partial_reason: str | None) -> dict:
+    """The result summary (schema ``SCHEMA_OUT``; SI units)."""
+    from simcore.indices.panels import panel_summary, turnout_panels
+
+    route, vehicle = setup.route, setup.vehicle
+    q_static = rec.wheel_static
     panels, panel_notes = turnout_panels(route.key_points)
-    lead_pos = rec.s_ref + lead
     summary = {
         "schema": SCHEMA_OUT,
         "simcore_version": simcore.__version__,
@@ -913,57 +1016,46 @@ def _evaluate(case: TurnoutPassCase, setup: _Setup, rec, t_run: float, *, report
         "vehicle": {"id": vehicle.id, "name": vehicle.name,
                     "load_state": vehicle.default_load_state, "mass": vehicle.total_mass,
                     "wheelsets": setup.wheel_info, "freight": case.vehicle.is_freight},
-        "run": {"speed": V, "speed_kmh": case.speed_kmh, "friction": case.friction,
-                "creep_law": case.creep_law.law,
-                "creep_law_params": list(setup.settings.law_params),
-                "track_model": case.track.model, "time_step": dt, "steps": int(rec.steps),
-                "output_spacing": V * dt * every, "samples": int(rec.t.size),
-                "lead_from": float(lead_pos[0]), "lead_to": float(lead_pos[-1]),
-                "simulated_time": float(rec.t[-1]) if rec.t.size else 0.0,
-                "wall_time_tables": setup.t_tables, "wall_time_integration": t_run,
-                "real_time_ratio": (float(rec.t[-1]) / t_run) if t_run > 0 and rec.t.size
-                else None,
-                "contact_tables": setup.table_info},
+        "run": _run_block(case, setup, rec, t_run),
         "static": {"wheel_loads": q_static.tolist(),
-                   "weight": vehicle.total_mass * 9.80665,
+                   "weight": vehicle.total_mass * GRAVITY,
                    "wheel_load_sum": float(q_static.sum())},
         "quality": quality,
         "wear": wear.summary(),
         "indices": indices,
-        "maxima": _maxima(rec, lead, filtered),
+        "maxima": _maxima(rec, setup.lead, filtered),
         "panels": panel_summary(rec, ctx, wear.patches, panels, filtered_wheel=filtered.wheel,
                                 p0_limit=case.quality.max_pressure),
         "notes": panel_notes + ([] if to_turnout else [
             "the route names no turnout_start or switch_toe: no turnout-coordinate channels"]),
-        "simplifications": [
-            "constant speed; rigid wheelsets and bodies; no track irregularities",
-            "contact geometry from rigid (s, y) tables: wheelset yaw enters the creepages "
-            "and the contact point's lead, not the table search",
-            "flange-back (check rail) gaps are horizontal; their vertical-position "
-            "dependence is neglected",
-            "massless rails (and track piece) on springs and dampers per wheelset when the "
-            "moving track model is chosen",
-        ],
+        "simplifications": list(SIMPLIFICATIONS),
     }
     if partial_reason is not None:
         summary["partial_reason"] = partial_reason
+    return summary
+
+
+def _traces(case: TurnoutPassCase, rec, wear, ctx, lead: float, to_turnout: dict) -> dict:
+    """The run trace and, with ``output.distributions``, the wear distributions;
+    all stored in single precision (sampled results)."""
     traces = {"run": _run_trace(rec, wear, ctx, lead, to_turnout)}
     if case.output.distributions and wear.archard is not None:
         traces.update(_distribution_traces(wear.distributions()))
     for trace in traces.values():
         trace.float32 = True  # sampled results: single precision suffices when stored
-    figs = {}
-    if case.output.figures and figures:
-        from simcore.analyses import pass_plots
+    return traces
 
-        # rendered when first read: the platform stores the result first; the rail
-        # map draws the sections the tables hold (no cross-section rebuilt)
-        t0 = setup.tables[0] if setup.tables else None
-        rails = None if getattr(t0, "rails", None) is None else (t0.rails, t0.part_names)
-        figs = DeferredFigures(lambda: pass_plots.pass_figures(rec, wear, ctx, route, lead,
-                                                               rails=rails))
-    return AnalysisResult(summary=summary, traces=traces, figures=figs,
-                          metrics=_metrics(summary))
+
+def _figures(setup: _Setup, rec, wear, ctx) -> DeferredFigures:
+    """The pass figures, rendered when first read (the platform stores the result
+    first); the rail map draws the sections the tables hold (no cross-section
+    rebuilt)."""
+    from simcore.analyses import pass_plots
+
+    t0 = setup.tables[0] if setup.tables else None
+    rails = None if getattr(t0, "rails", None) is None else (t0.rails, t0.part_names)
+    return DeferredFigures(lambda: pass_plots.pass_figures(rec, wear, ctx, setup.route,
+                                                           setup.lead, rails=rails))
 
 
 def turnout_coordinates(route) -> dict:
