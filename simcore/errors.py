@@ -6,6 +6,11 @@ Every error a user can cause derives from :class:`SimcoreError`, so callers
 
 from __future__ import annotations
 
+__all__ = ["Cancelled", "CatalogueDataError", "ContactError", "DerailmentError",
+           "DivergenceError", "LocatedError", "OffTableError", "ProfileError", "ScenarioError",
+           "SimcoreError", "StudyError", "TurnoutDataError", "TurnoutError", "VehicleDataError",
+           "VehicleError", "WearInputError"]
+
 
 class SimcoreError(Exception):
     """Base class of all errors caused by inputs to simcore.

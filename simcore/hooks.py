@@ -18,6 +18,8 @@ from typing import Callable
 
 from simcore.errors import Cancelled
 
+__all__ = ["ProgressHook", "StopHook", "checkpoint"]
+
 ProgressHook = Callable[[float, str], None]
 StopHook = Callable[[], bool]
 

@@ -214,3 +214,18 @@ def test_every_package_documents_itself_and_has_all(package):
                     if (p / "__init__.py").exists()}
         unnamed = sorted(m for m in modules if f"simcore.{package}.{m}`" not in mod.__doc__)
         assert not unnamed, f"simcore.{package} docstring does not name {unnamed}"
+
+
+@pytest.mark.parametrize("module", simcore.BASE_MODULES)
+def test_every_base_module_has_all(module):
+    """The base modules follow the same convention: ``__all__`` lists their public
+    names, and every public class or function they define is listed."""
+    import importlib
+    import inspect
+
+    mod = importlib.import_module(f"simcore.{module}")
+    assert isinstance(getattr(mod, "__all__", None), list), f"simcore.{module} has no __all__"
+    assert all(hasattr(mod, n) for n in mod.__all__), module
+    defined = {n for n, v in vars(mod).items() if not n.startswith("_")
+               and (inspect.isclass(v) or inspect.isfunction(v)) and v.__module__ == mod.__name__}
+    assert defined <= set(mod.__all__), sorted(defined - set(mod.__all__))
