@@ -25,6 +25,7 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationInfo, field_valida
 
 import simcore
 from simcore.analyses.base import AnalysisKind, AnalysisResult, Trace, checkpoint, json_float
+from simcore.constants import STEEL_E, STEEL_NU
 from simcore.contact.creep_options import (ANALYSIS_OPTIONS, options_json_schema,
                                            validate_creep_options)
 from simcore.errors import ScenarioError
@@ -92,7 +93,7 @@ class MaterialSpec(BaseModel):
     model_config = ConfigDict(extra="forbid")
     youngs_modulus: float | None = Field(None, gt=1e9, lt=1e13, description="E [Pa].")
     shear_modulus: float | None = Field(None, gt=1e9, lt=1e13, description="G [Pa].")
-    poisson_ratio: float = Field(0.28, ge=0.0, lt=0.5)
+    poisson_ratio: float = Field(STEEL_NU, ge=0.0, lt=0.5)
 
     @model_validator(mode="after")
     def _one_modulus(self):
@@ -105,7 +106,7 @@ class MaterialSpec(BaseModel):
 
         if self.shear_modulus is not None:
             return Material.from_shear_modulus(self.shear_modulus, self.poisson_ratio)
-        return Material(self.youngs_modulus or 2.1e11, self.poisson_ratio)
+        return Material(self.youngs_modulus or STEEL_E, self.poisson_ratio)
 
 
 class CreepLawSpec(BaseModel):

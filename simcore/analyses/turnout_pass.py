@@ -42,7 +42,7 @@ from pydantic import (BaseModel, ConfigDict, Field, ValidationInfo, field_valida
 import simcore
 from simcore.analyses.base import (AnalysisKind, AnalysisResult, DeferredFigures, Trace,
                                    checkpoint, json_float)
-from simcore.constants import GRAVITY, STEEL_G, STEEL_NU
+from simcore.constants import GRAVITY, STEEL_E, STEEL_G, STEEL_NU
 from simcore.contact.creep_options import (DYNAMICS_OPTIONS, options_json_schema,
                                            validate_creep_options)
 from simcore.indices import quality as qc
@@ -647,7 +647,7 @@ def contact_tables(system, adapter: RouteAdapter, case: TurnoutPassCase, *, cach
 
     num = case.numerics
     positions = needed_positions(adapter.table_positions(), s_range)
-    E, nu = 2.1e11, 0.28
+    E, nu = STEEL_E, STEEL_NU
     tables, info = [], []
     n_pairs = len(system.wheel_pairs)
     # the cross-sections are built once, and only if needed: to identify

@@ -17,10 +17,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from simcore.constants import STEEL_E, STEEL_NU
 from simcore.contact.tables import JUMP_TOLERANCE
 from simcore.dynamics import kernels as kn
-from simcore.dynamics.patch_record import NPR
 from simcore.dynamics.creep_kernels import LAW_CODES, kalker_table
+from simcore.dynamics.patch_record import NPR
 from simcore.dynamics.route import PlanGrid
 from simcore.dynamics.system import System
 from simcore.errors import DerailmentError, DivergenceError, ScenarioError, SimcoreError
@@ -61,8 +62,8 @@ class RunSettings:
     creep_law: str = "polach"
     friction: float = 0.3
     law_params: tuple = (1.0, 1.0, 1.0, 0.0)
-    E: float = 2.1e11
-    nu: float = 0.28
+    E: float = STEEL_E
+    nu: float = STEEL_NU
     patches_per_wheel: int = 3
     lift_limit: float = 0.028
     chunk_time: float = 0.1

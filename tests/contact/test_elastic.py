@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
+from simcore.constants import STEEL_E, STEEL_NU
 from simcore.contact.elastic import solve_elastic, solve_wheel
 from simcore.contact.geometry import solve_rigid
 
-E, NU = 2.1e11, 0.28
+E, NU = STEEL_E, STEEL_NU
 
 
 def test_vertical_balance(s1002_60e1_140):

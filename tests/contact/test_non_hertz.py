@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 from scipy.special import ellipk
 
+from simcore.constants import STEEL_E, STEEL_NU
 from simcore.contact.hertz import hertz_from_approach
 from simcore.contact.non_hertz import (
     KP_EPSILON,
@@ -25,7 +26,7 @@ from simcore.contact.non_hertz import (
 )
 from simcore.errors import ContactError
 
-E, NU = 2.1e11, 0.28
+E, NU = STEEL_E, STEEL_NU
 A_WHEEL = 1 / (2 * 0.46)  # half the rolling-direction curvature of a 0.46 m wheel [1/m]
 
 
