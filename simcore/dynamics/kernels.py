@@ -113,65 +113,234 @@ def _curve_velocity(curve_v, curve_f, n, F):
 
 
 @njit(cache=True)
+def _get_element_motion(q, v, s_ref, V, pos0, geo, a, b, da, db, point):
+    """Deflection and deflection rate of a connection element in its own frame.
+
+    The element joins point ``db`` [m] of body ``b`` to point ``da`` of body
+    ``a`` (or, for ``a < 0``, to the track-fixed point ``point`` = (x offset,
+    y, z) [m]); its frame is the track frame at the element's mid position.
+    Returns ``(u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha,
+    hb)``: relative displacement along, across and up [m], relative roll,
+    pitch and yaw [rad], their rates [m/s, rad/s] (frame-relative, the yaw
+    rate less ``V kappa`` of the frame) and the headings [rad] of the
+    element frame and of the two bodies' frames.
+    """
+    s0, ds, hd, Xg, Yg, kg = geo
+    Xb, Yb, Zb, hb, kb = point_pose(q, b, pos0, db, s_ref, geo)
+    if a >= 0:
+        Xa, Ya, Za, ha, ka = point_pose(q, a, pos0, da, s_ref, geo)
+        se = s_ref + point[0] + 0.5 * (q[a, 0] + q[b, 0])
+    else:
+        se = s_ref + point[0]
+        Xt, Yt, ht, kt = frame_at(s0, ds, hd, Xg, Yg, kg, se)
+        Xa = Xt - math.sin(ht) * point[1]
+        Ya = Yt + math.cos(ht) * point[1]
+        Za = point[2]
+        ha = ht
+    Xe, Ye, he, ke = frame_at(s0, ds, hd, Xg, Yg, kg, se)
+    ce, sne = math.cos(he), math.sin(he)
+    dX = Xb - Xa
+    dY = Yb - Ya
+    u0 = ce * dX + sne * dY
+    u1 = -sne * dX + ce * dY
+    u2 = Zb - Za
+    # relative rotations
+    if a >= 0:
+        r0 = q[b, 3] - q[a, 3]
+        r1 = q[b, 4] - q[a, 4]
+        r2 = (hb + q[b, 5]) - (ha + q[a, 5])
+    else:
+        r0 = q[b, 3]
+        r1 = q[b, 4]
+        r2 = (hb + q[b, 5]) - he
+    # relative velocities of the points (frame-relative rates)
+    wzb = v[b, 5] - V * kb
+    w0 = v[b, 0] + v[b, 4] * db[2] - wzb * db[1]
+    w1 = v[b, 1] + wzb * db[0] - v[b, 3] * db[2]
+    w2 = v[b, 2] + v[b, 3] * db[1] - v[b, 4] * db[0]
+    wr0 = v[b, 3]
+    wr1 = v[b, 4]
+    wr2 = v[b, 5]
+    if a >= 0:
+        wza = v[a, 5] - V * ka
+        w0 -= v[a, 0] + v[a, 4] * da[2] - wza * da[1]
+        w1 -= v[a, 1] + wza * da[0] - v[a, 3] * da[2]
+        w2 -= v[a, 2] + v[a, 3] * da[1] - v[a, 4] * da[0]
+        wr0 -= v[a, 3]
+        wr1 -= v[a, 4]
+        wr2 -= v[a, 5]
+    else:
+        wr2 -= V * ke
+    return u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha, hb
+
+
+@njit(cache=True)
+def _get_spring_force(p, static, u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2):
+    """Linear spring and viscous damper per axis: ``f = -k u - c w`` [N, N m] with
+    ``p = (kx, ky, kz, kroll, kpitch, kyaw, cx, ..., cyaw)``; at rest the
+    dampers carry nothing.  Returns ``(f0, f1, f2, m0, m1, m2)``."""
+    f0 = -p[0] * u0 - p[6] * w0
+    f1 = -p[1] * u1 - p[7] * w1
+    f2 = -p[2] * u2 - p[8] * w2
+    m0 = -p[3] * r0 - p[9] * wr0
+    m1 = -p[4] * r1 - p[10] * wr1
+    m2 = -p[5] * r2 - p[11] * wr2
+    if static:
+        f0 = -p[0] * u0
+        f1 = -p[1] * u1
+        f2 = -p[2] * u2
+        m0 = -p[3] * r0
+        m1 = -p[4] * r1
+        m2 = -p[5] * r2
+    return f0, f1, f2, m0, m1, m2
+
+
+@njit(cache=True)
+def _get_friction_force(p, estate, e, static, commit, init, u0, u1, u2):
+    """Coulomb friction with a stick stiffness (elastic-plastic, return mapping).
+
+    ``p = (mu, preload [N], normal axis (-1 none), normal stiffness [N/m],
+    stick stiffness [N/m], axis code)``; axis code 0 x, 1 y, 2 z, 3 xy.  The
+    normal force is the preload less the normal stiffness times the normal
+    deflection (>= 0); the trial traction ``T - k_s (u - u_prev)`` is scaled
+    back onto ``|T| <= mu N``.  ``estate[e]`` holds the traction and the
+    deflection of the last committed step.  Returns ``(f0, f1, f2)`` [N].
+    """
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    mu = p[0]
+    N = p[1]
+    nax = int(p[2])
+    if nax >= 0:
+        un = u0 if nax == 0 else (u1 if nax == 1 else u2)
+        N = p[1] - p[3] * un
+    if N < 0.0:
+        N = 0.0
+    ax = int(p[5])
+    if init:
+        estate[e, 0] = 0.0
+        estate[e, 1] = 0.0
+        estate[e, 2] = u0 if ax == 0 or ax == 3 else (u1 if ax == 1 else u2)
+        estate[e, 3] = u1 if ax == 3 else 0.0
+    elif not static:
+        ua = u0 if ax == 0 else (u1 if ax == 1 else u2)
+        ub = u1 if ax == 3 else 0.0
+        tr0 = estate[e, 0] - p[4] * (ua - estate[e, 2])
+        tr1 = estate[e, 1] - p[4] * (ub - estate[e, 3]) if ax == 3 else 0.0
+        mag = math.sqrt(tr0 * tr0 + tr1 * tr1)
+        lim = mu * N
+        if mag > lim and mag > 0.0:
+            tr0 *= lim / mag
+            tr1 *= lim / mag
+        if commit:
+            estate[e, 0] = tr0
+            estate[e, 1] = tr1
+            estate[e, 2] = ua
+            estate[e, 3] = ub
+        if ax == 0 or ax == 3:
+            f0 = tr0
+        elif ax == 1:
+            f1 = tr0
+        else:
+            f2 = tr0
+        if ax == 3:
+            f1 = tr1
+    return f0, f1, f2
+
+
+@njit(cache=True)
+def _get_bump_force(p, u0, u1, u2):
+    """Bump stop on one axis: beyond the clearance ``c`` [m], ``f = -(k o + k3
+    o^3) sign(x)`` with ``o = |x| - c`` (``p = (axis, c, k [N/m], k3 [N/m^3])``).
+    Returns ``(f0, f1, f2)`` [N]."""
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    ax = int(p[0])
+    x = u0 if ax == 0 else (u1 if ax == 1 else u2)
+    over = abs(x) - p[1]
+    if over > 0.0:
+        fb = -(p[2] * over + p[3] * over * over * over) * (1.0 if x > 0 else -1.0)
+        if ax == 0:
+            f0 = fb
+        elif ax == 1:
+            f1 = fb
+        else:
+            f2 = fb
+    return f0, f1, f2
+
+
+@njit(cache=True)
+def _get_shear_force(p, static, u0, u1, u2, w0, w1, w2):
+    """Shear spring of height ``h`` (rubber pad, chevron): ``f = -k u - c w``
+    per axis [N] and the moments ``(-h/2 f_y, h/2 f_x)`` [N m] of forces
+    acting at its ends (``p = (kx, ky, kz, h [m], cx, cy, cz)``; no damping at
+    rest).  Returns ``(f0, f1, f2, m0, m1)``."""
+    f0 = -p[0] * u0 - (0.0 if static else p[4] * w0)
+    f1 = -p[1] * u1 - (0.0 if static else p[5] * w1)
+    f2 = -p[2] * u2 - (0.0 if static else p[6] * w2)
+    m0 = -0.5 * p[3] * f1
+    m1 = 0.5 * p[3] * f0
+    return f0, f1, f2, m0, m1
+
+
+@njit(cache=True)
+def _get_series_force(p, estate, e, static, commit, init, dt, u0, u1, u2):
+    """Nonlinear damper in series with a spring (Maxwell element) on one axis.
+
+    ``p = (axis, k_s [N/m], n, v[0..9] [m/s], F[0..9] [N])``: the spring
+    carries ``F = k_s (x - x_d)`` with ``x_d`` the damper's stroke
+    (``estate[e, 0]``), which moves at the curve's velocity for ``F``
+    (:func:`_curve_velocity`, explicit Euler over ``dt`` [s]).  Nothing at
+    rest.  Returns the element force ``-F`` along its axis as ``(f0, f1, f2)``.
+    """
+    f0 = 0.0
+    f1 = 0.0
+    f2 = 0.0
+    ax = int(p[0])
+    x = u0 if ax == 0 else (u1 if ax == 1 else u2)
+    if init:
+        estate[e, 0] = x
+    if static or init:
+        fs = 0.0
+    else:
+        fs = p[1] * (x - estate[e, 0])
+        if commit:
+            n = int(p[2])
+            vd = _curve_velocity(p[3:13], p[13:23], n, fs)
+            estate[e, 0] += dt * vd
+    if ax == 0:
+        f0 = -fs
+    elif ax == 1:
+        f1 = -fs
+    else:
+        f2 = -fs
+    return f0, f1, f2
+
+
+@njit(cache=True)
 def element_forces(q, v, s_ref, V, pos0, geo, etype, ea, eb, epoint, eda, edb, eparam,
                    estate, static, F, dt, commit, init=False):
     """Add all connection element forces to F (NB, 6); update element states if commit.
 
     ``init`` resets the history states to the current deflections (friction
     sticks unloaded, series dampers relaxed), as at the start of a run.
+
+    Per element: its deflection and rate (:func:`_get_element_motion`), the
+    force of its type (:func:`_get_spring_force`, :func:`_get_friction_force`,
+    :func:`_get_bump_force`, :func:`_get_shear_force`,
+    :func:`_get_series_force`), applied ``+f`` at body ``b`` and ``-f`` at
+    body ``a`` (:func:`_apply`).
     """
     NE = etype.size
-    s0, ds, hd, Xg, Yg, kg = geo
     for e in range(NE):
         a = ea[e]
         b = eb[e]
         da = eda[e]
         db = edb[e]
-        Xb, Yb, Zb, hb, kb = point_pose(q, b, pos0, db, s_ref, geo)
-        if a >= 0:
-            Xa, Ya, Za, ha, ka = point_pose(q, a, pos0, da, s_ref, geo)
-            se = s_ref + epoint[e, 0] + 0.5 * (q[a, 0] + q[b, 0])
-        else:
-            se = s_ref + epoint[e, 0]
-            Xt, Yt, ht, kt = frame_at(s0, ds, hd, Xg, Yg, kg, se)
-            Xa = Xt - math.sin(ht) * epoint[e, 1]
-            Ya = Yt + math.cos(ht) * epoint[e, 1]
-            Za = epoint[e, 2]
-            ha = ht
-        Xe, Ye, he, ke = frame_at(s0, ds, hd, Xg, Yg, kg, se)
-        ce, sne = math.cos(he), math.sin(he)
-        dX = Xb - Xa
-        dY = Yb - Ya
-        u0 = ce * dX + sne * dY
-        u1 = -sne * dX + ce * dY
-        u2 = Zb - Za
-        # relative rotations
-        if a >= 0:
-            r0 = q[b, 3] - q[a, 3]
-            r1 = q[b, 4] - q[a, 4]
-            r2 = (hb + q[b, 5]) - (ha + q[a, 5])
-        else:
-            r0 = q[b, 3]
-            r1 = q[b, 4]
-            r2 = (hb + q[b, 5]) - he
-        # relative velocities of the points (frame-relative rates)
-        wzb = v[b, 5] - V * kb
-        w0 = v[b, 0] + v[b, 4] * db[2] - wzb * db[1]
-        w1 = v[b, 1] + wzb * db[0] - v[b, 3] * db[2]
-        w2 = v[b, 2] + v[b, 3] * db[1] - v[b, 4] * db[0]
-        wr0 = v[b, 3]
-        wr1 = v[b, 4]
-        wr2 = v[b, 5]
-        if a >= 0:
-            wza = v[a, 5] - V * ka
-            w0 -= v[a, 0] + v[a, 4] * da[2] - wza * da[1]
-            w1 -= v[a, 1] + wza * da[0] - v[a, 3] * da[2]
-            w2 -= v[a, 2] + v[a, 3] * da[1] - v[a, 4] * da[0]
-            wr0 -= v[a, 3]
-            wr1 -= v[a, 4]
-            wr2 -= v[a, 5]
-        else:
-            wr2 -= V * ke
+        u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha, hb = _get_element_motion(
+            q, v, s_ref, V, pos0, geo, a, b, da, db, epoint[e])
         p = eparam[e]
         f0 = 0.0
         f1 = 0.0
@@ -181,99 +350,16 @@ def element_forces(q, v, s_ref, V, pos0, geo, etype, ea, eb, epoint, eda, edb, e
         m2 = 0.0
         t = etype[e]
         if t == E_SPRING:
-            f0 = -p[0] * u0 - p[6] * w0
-            f1 = -p[1] * u1 - p[7] * w1
-            f2 = -p[2] * u2 - p[8] * w2
-            m0 = -p[3] * r0 - p[9] * wr0
-            m1 = -p[4] * r1 - p[10] * wr1
-            m2 = -p[5] * r2 - p[11] * wr2
-            if static:
-                f0 = -p[0] * u0
-                f1 = -p[1] * u1
-                f2 = -p[2] * u2
-                m0 = -p[3] * r0
-                m1 = -p[4] * r1
-                m2 = -p[5] * r2
+            f0, f1, f2, m0, m1, m2 = _get_spring_force(p, static, u0, u1, u2, r0, r1, r2,
+                                                       w0, w1, w2, wr0, wr1, wr2)
         elif t == E_FRICTION:
-            # p: mu, preload, normal_axis (-1 none), normal_stiffness, stick_stiffness, axis code
-            # axis code: 0 x, 1 y, 2 z, 3 xy
-            mu = p[0]
-            N = p[1]
-            nax = int(p[2])
-            if nax >= 0:
-                un = u0 if nax == 0 else (u1 if nax == 1 else u2)
-                N = p[1] - p[3] * un
-            if N < 0.0:
-                N = 0.0
-            ax = int(p[5])
-            if init:
-                estate[e, 0] = 0.0
-                estate[e, 1] = 0.0
-                estate[e, 2] = u0 if ax == 0 or ax == 3 else (u1 if ax == 1 else u2)
-                estate[e, 3] = u1 if ax == 3 else 0.0
-            elif not static:
-                ua = u0 if ax == 0 else (u1 if ax == 1 else u2)
-                ub = u1 if ax == 3 else 0.0
-                tr0 = estate[e, 0] - p[4] * (ua - estate[e, 2])
-                tr1 = estate[e, 1] - p[4] * (ub - estate[e, 3]) if ax == 3 else 0.0
-                mag = math.sqrt(tr0 * tr0 + tr1 * tr1)
-                lim = mu * N
-                if mag > lim and mag > 0.0:
-                    tr0 *= lim / mag
-                    tr1 *= lim / mag
-                if commit:
-                    estate[e, 0] = tr0
-                    estate[e, 1] = tr1
-                    estate[e, 2] = ua
-                    estate[e, 3] = ub
-                if ax == 0 or ax == 3:
-                    f0 = tr0
-                elif ax == 1:
-                    f1 = tr0
-                else:
-                    f2 = tr0
-                if ax == 3:
-                    f1 = tr1
+            f0, f1, f2 = _get_friction_force(p, estate, e, static, commit, init, u0, u1, u2)
         elif t == E_BUMP:
-            # p: axis, clearance, stiffness, cubic
-            ax = int(p[0])
-            x = u0 if ax == 0 else (u1 if ax == 1 else u2)
-            over = abs(x) - p[1]
-            if over > 0.0:
-                fb = -(p[2] * over + p[3] * over * over * over) * (1.0 if x > 0 else -1.0)
-                if ax == 0:
-                    f0 = fb
-                elif ax == 1:
-                    f1 = fb
-                else:
-                    f2 = fb
+            f0, f1, f2 = _get_bump_force(p, u0, u1, u2)
         elif t == E_SHEAR:
-            # p: kx, ky, kz, height, cx, cy, cz
-            f0 = -p[0] * u0 - (0.0 if static else p[4] * w0)
-            f1 = -p[1] * u1 - (0.0 if static else p[5] * w1)
-            f2 = -p[2] * u2 - (0.0 if static else p[6] * w2)
-            m0 = -0.5 * p[3] * f1
-            m1 = 0.5 * p[3] * f0
+            f0, f1, f2, m0, m1 = _get_shear_force(p, static, u0, u1, u2, w0, w1, w2)
         elif t == E_SERIES:
-            # p: axis, series stiffness, n curve points, then v[0..9], F[0..9]
-            ax = int(p[0])
-            x = u0 if ax == 0 else (u1 if ax == 1 else u2)
-            if init:
-                estate[e, 0] = x
-            if static or init:
-                fs = 0.0
-            else:
-                fs = p[1] * (x - estate[e, 0])
-                if commit:
-                    n = int(p[2])
-                    vd = _curve_velocity(p[3:13], p[13:23], n, fs)
-                    estate[e, 0] += dt * vd
-            if ax == 0:
-                f0 = -fs
-            elif ax == 1:
-                f1 = -fs
-            else:
-                f2 = -fs
+            f0, f1, f2 = _get_series_force(p, estate, e, static, commit, init, dt, u0, u1, u2)
         # apply +f at b, -f at a (element frame -> body frames)
         _apply(F, b, f0, f1, f2, m0, m1, m2, he - hb, db)
         if a >= 0:
