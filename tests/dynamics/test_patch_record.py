@@ -43,3 +43,32 @@ def test_structured_view_names_the_columns():
 def test_too_few_columns_is_refused():
     with pytest.raises(ValueError, match="at least 19 columns"):
         pr.as_records(np.zeros((4, pr.NPR - 1)))
+
+
+def test_readers_take_the_columns_from_patch_record():
+    """Outside the kernels (which write the record) nothing reads the PR_* columns
+    through ``simcore.dynamics.kernels``: they come from their owner."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    here = Path(__file__).resolve()
+    offenders = []
+    for top in ("simcore", "tests", "benchmarks", "app"):
+        for path in (root / top).rglob("*.py"):
+            if path.resolve() == here or path.name == "kernels.py":
+                continue
+            tree = ast.parse(path.read_text(encoding="utf-8"))
+            aliases = {"simcore.dynamics.kernels"}
+            for node in ast.walk(tree):
+                if isinstance(node, ast.ImportFrom) and node.module == "simcore.dynamics":
+                    aliases |= {a.asname or a.name for a in node.names if a.name == "kernels"}
+                if isinstance(node, ast.ImportFrom) and node.module == "simcore.dynamics.kernels":
+                    if any(a.name.startswith("PR_") or a.name == "NPR" for a in node.names):
+                        offenders.append(f"{path.relative_to(root)}:{node.lineno}")
+            for node in ast.walk(tree):
+                if (isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name)
+                        and node.value.id in aliases
+                        and (node.attr.startswith("PR_") or node.attr == "NPR")):
+                    offenders.append(f"{path.relative_to(root)}:{node.lineno}")
+    assert offenders == []
