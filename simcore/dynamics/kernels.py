@@ -112,7 +112,9 @@ def _curve_velocity(curve_v, curve_f, n, F):
     return sgn * (curve_v[n - 1] + (aF - curve_f[n - 1]) / slope)
 
 
-@njit(cache=True)
+# The named steps below are inlined where they are called (numba IR inlining), so
+# that splitting the kernels into them costs no calls in the time step.
+@njit(cache=True, inline="always")
 def _get_element_motion(q, v, s_ref, V, pos0, geo, a, b, da, db, point):
     """Deflection and deflection rate of a connection element in its own frame.
 
@@ -174,7 +176,7 @@ def _get_element_motion(q, v, s_ref, V, pos0, geo, a, b, da, db, point):
     return u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha, hb
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_spring_force(p, static, u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2):
     """Linear spring and viscous damper per axis: ``f = -k u - c w`` [N, N m] with
     ``p = (kx, ky, kz, kroll, kpitch, kyaw, cx, ..., cyaw)``; at rest the
@@ -195,7 +197,7 @@ def _get_spring_force(p, static, u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, w
     return f0, f1, f2, m0, m1, m2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_friction_force(p, estate, e, static, commit, init, u0, u1, u2):
     """Coulomb friction with a stick stiffness (elastic-plastic, return mapping).
 
@@ -249,7 +251,7 @@ def _get_friction_force(p, estate, e, static, commit, init, u0, u1, u2):
     return f0, f1, f2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_bump_force(p, u0, u1, u2):
     """Bump stop on one axis: beyond the clearance ``c`` [m], ``f = -(k o + k3
     o^3) sign(x)`` with ``o = |x| - c`` (``p = (axis, c, k [N/m], k3 [N/m^3])``).
@@ -271,7 +273,7 @@ def _get_bump_force(p, u0, u1, u2):
     return f0, f1, f2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_shear_force(p, static, u0, u1, u2, w0, w1, w2):
     """Shear spring of height ``h`` (rubber pad, chevron): ``f = -k u - c w``
     per axis [N] and the moments ``(-h/2 f_y, h/2 f_x)`` [N m] of forces
@@ -285,7 +287,7 @@ def _get_shear_force(p, static, u0, u1, u2, w0, w1, w2):
     return f0, f1, f2, m0, m1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_series_force(p, estate, e, static, commit, init, dt, u0, u1, u2):
     """Nonlinear damper in series with a spring (Maxwell element) on one axis.
 
@@ -535,7 +537,7 @@ def lookup_faded(s_grid, y0, dy, fields, part, sec, zc_tab, roll_tab, side, s, y
     return zc, roll, True
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_side_state(q, v, pos0, tr, b, w, side, sg, y_rel, kw):
     """The wheelset's state in one side's frame, relative to that side's rail.
 
@@ -561,7 +563,7 @@ def _get_side_state(q, v, pos0, tr, b, w, side, sg, y_rel, kw):
     return ys, zs, roll_s, yaw_s, vy_s, vz_s, droll_s, wz_s, kap_s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_penetration(cand, k, roll_s, zs, dr):
     """Rigid penetration of candidate ``k`` (the gap's closure, [m], > 0 in contact).
 
@@ -585,7 +587,7 @@ def _get_penetration(cand, k, roll_s, zs, dr):
     return lateral, delta, cd, sd, pen
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_gap_gradient(cand, k, lateral, delta, cd, sg):
     """Gradient of the gap over the wheelset's lateral, vertical and roll
     coordinates (track frame) and this side's rail lateral and vertical
@@ -606,7 +608,7 @@ def _get_gap_gradient(cand, k, lateral, delta, cd, sg):
     return gy, gz, glat, gvert, proj, gr
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _set_implicit_candidate(cg, w, side, k, C, pen, proj, gy, gz, gr, glat, gvert):
     """Hand a candidate near contact to the rails' implicit update
     (:func:`local_newton`): its Hertz constant ``C`` [N/m^1.5], penetration
@@ -622,7 +624,7 @@ def _set_implicit_candidate(cg, w, side, k, C, pen, proj, gy, gz, gr, glat, gver
     cg[w, side, k, CG_GVERT] = gvert
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_contact_point(cand, k, lateral, delta, a0, dr, ys, zc, yaw_s):
     """Contact point relative to the wheelset centre (side frame) [m] and the
     rolling radius there.
@@ -641,7 +643,7 @@ def _get_contact_point(cand, k, lateral, delta, a0, dr, ys, zc, yaw_s):
     return rx, ry, rz, rr
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_creepages(v, b, V, omega, kap_s, ys, vy_s, vz_s, droll_s, wz_s, roll_s, yaw_s,
                    rx, ry, rz, cd, sd):
     """Creepages ``(xi, eta, phi)`` [1, 1, 1/m] of a contact ([Kalker1990]).
@@ -666,7 +668,7 @@ def _get_creepages(v, b, V, omega, kap_s, ys, vy_s, vz_s, droll_s, wz_s, roll_s,
     return xi, eta, phi
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _add_wheel_force(F, Fr, b, w, side, sg, N, Fx, Fy, Mz, rx, ry, rz, cd, sd):
     """Add a patch's force and moment to its wheelset and its reaction to the rail.
 
@@ -695,7 +697,7 @@ def _add_wheel_force(F, Fr, b, w, side, sg, N, Fx, Fy, Mz, rx, ry, rz, cd, sd):
     return fY, fZ
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _set_patch_record(rec, w, side, k, cand, part, N, a_, b_, xi, eta, phi, Fx, Fy, Mz,
                       delta, rr, pen, fY, fZ, rx):
     """Write a patch's row of the record (columns and units:
@@ -721,7 +723,7 @@ def _set_patch_record(rec, w, side, k, cand, part, N, a_, b_, xi, eta, phi, Fx, 
     rec[w, side, k, PR_X] = rx
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _add_contact_stiffness(Kw, Gv, w, side, C, pen, proj, gy, gz, gr, glat, gvert):
     """Add a patch's normal contact stiffness to the implicit step's ``Kw[w]``.
 
@@ -747,7 +749,7 @@ def _add_contact_stiffness(Kw, Gv, w, side, C, pen, proj, gy, gz, gr, glat, gver
             Kw[w, r, c] -= fac * Gv[r] * Gv[c]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _add_creep_damping(Cw, J, D, w, ktab, G, V, a_, b_, xi, eta, phi, Fx, Fy,
                        rx, ry, rz, cd, sd, sg):
     """Add a patch's creep-force damping to the implicit step's ``Cw[w]`` [N s/m].
@@ -1267,7 +1269,7 @@ def substeps_needed(rec, ws_body, mass, dt):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _wheel_lifted(rec, q, tr, ws_body, lift_limit):
     """Wheel lift: a wheel carrying nothing (``sum N = 0`` over its patches)
     while its wheelset has risen more than ``lift_limit`` [m] (the flange
@@ -1286,7 +1288,7 @@ def _wheel_lifted(rec, q, tr, ws_body, lift_limit):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _get_wheel_forces(rec, w, side):
     """Force of a wheel on its rail from its loaded patches: ``(Y, Q, patches)``,
     Y [N] lateral outward (``-sum PR_FLAT``), Q [N] vertical down (``sum
@@ -1303,7 +1305,7 @@ def _get_wheel_forces(rec, w, side):
     return Y, Q, npatch
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _record_wheelset(out_ws, i_out, w, b, q, v, tr, s_next, pos0):
     """Sample of wheelset ``w`` (body ``b``): y, z [m], roll, yaw [rad], spin
     above free rolling [rad/s], position s [m] (``s_next`` the reference's at
@@ -1321,7 +1323,7 @@ def _record_wheelset(out_ws, i_out, w, b, q, v, tr, s_next, pos0):
     out_ws[i_out, w, 10] = tr[w, 4]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _record_wheel(out_wheel, wsum, i_out, w, side, Y, Q, npatch):
     """Sample of a wheel: Y, Q [N] and the patch count at the instant, the
     interval means of Y and Q [N] and the fraction of the interval's steps
@@ -1338,7 +1340,7 @@ def _record_wheel(out_wheel, wsum, i_out, w, side, Y, Q, npatch):
         wsum[w, side, c4] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _record_patches(out_patch, rec, i_out, w, side):
     """The ``Kout`` most loaded patch records of a wheel (by ``PR_N``), ordered by
     their position on the wheel (``PR_YW``); empty slots all zeros."""
@@ -1370,7 +1372,7 @@ def _record_patches(out_patch, rec, i_out, w, side):
             out_patch[i_out, w, side, m, f] = rec[w, side, k, f] if k >= 0 else 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _record_carbody_acc(out_acc, i_out, c, i, v, vprev, q, s_next, pos0, geo, V, dt):
     """Accelerations of carbody ``c`` (body ``i``) over the last step, by finite
     difference of its velocities: lateral [m/s^2] with the centripetal ``V^2
