@@ -9,10 +9,10 @@ are reused; what differs:
   contact surface (a height field ``z(Y)`` in the side frame; the wear grid is
   the part profile's own ``y``, so ``y = Y - offset_y`` for unrotated parts,
   and the rotation is undone for inclined ones);
-* :class:`TableMemo` builds the contact tables section by section and keeps
-  every section's table in memory under (wheel pair, section signature): a
-  step rebuilds only the sections whose rails changed, and only for the wheel
-  pairs involved; a wheel pair whose profiles changed rebuilds its sections.
+* :class:`TableMemo` keeps each (wheel pair, route)'s last contact tables and
+  rebuilds them incrementally (``build_track_tables(previous=...)``): a step
+  rebuilds only the sections whose rails changed, and only for the wheel pairs
+  involved; a wheel pair whose profiles changed rebuilds its sections.
   The memo lives for one job (the disk cache of the turnout-pass kind is not
   used: worn tables are not reused across jobs).
 
@@ -207,6 +207,11 @@ class WornRoute:
         ``s`` (None when unworn)."""
         return rail.row(*self.phys_key(sd, name, s), float(self.phys_s(s)))
 
+    @property
+    def route_key(self) -> str:
+        """Names this worn route among those of one evolution (the table memo's key)."""
+        return f"{self.route_name}:{'trailing' if self.flip else 'facing'}:{id(self)}"
+
     def curvature(self, s):
         return self.adapter.curvature(s)
 
@@ -262,19 +267,36 @@ class WornRoute:
 
 
 class TableMemo:
-    """Contact tables assembled from per-section tables kept in memory.
+    """Contact tables rebuilt incrementally from step to step.
 
-    ``stats`` counts sections built and reused (for the benchmark and the
+    Per (wheel pair, route) it keeps the last tables built and hands them to
+    :func:`simcore.contact.track_tables.build_track_tables` as ``previous``: every
+    section whose rails are unchanged (same section signature) takes its row from
+    them, only the changed (worn) sections are built.  A wheel pair whose profiles
+    changed has another key, so its tables are built in full.  The build is the
+    product's one table builder, so its continuation (each rigid solution starting
+    from its neighbour's roll, a task after a reused row from that row's roll) and
+    its processes (``$TW_TABLE_WORKERS``) are those of every other table build; an
+    incremental build equals a full one (``tests/evolution/test_incremental_tables.py``).
+
+    At most :attr:`KEEP` tables are kept (the oldest dropped first): the keys of
+    profiles that moved on are not used again.  ``stats`` counts the distinct
+    sections built and reused and the seconds spent (for the benchmark and the
     summary).
     """
 
-    def __init__(self, y_max: float | None, n_y: int, E: float = 2.1e11, nu: float = 0.28):
+    #: tables kept, oldest dropped first (a mix has a few wheel pairs per route)
+    KEEP = 64
+
+    def __init__(self, y_max: float | None, n_y: int, E: float = 2.1e11, nu: float = 0.28,
+                 *, workers: int | None = None):
         # y_max None: the half-width comes from the geometry of the first tables
         # built (geometric_half_width, as a turnout pass does), with the lateral
         # spacing n_y gives over +-12 mm, and stays fixed for the whole evolution
-        # so that per-section tables can be reused from step to step
+        # so that rows can be reused from step to step
         self.y_max, self.n_y, self.E, self.nu = y_max, n_y, E, nu
-        self.sections: dict[tuple[str, str], tuple] = {}
+        self.workers = workers
+        self.last: dict[tuple, object] = {}
         self.stats = {"sections_built": 0, "sections_reused": 0, "seconds": 0.0}
 
     def _fix_range(self, wheelset, sections) -> None:
@@ -287,47 +309,33 @@ class TableMemo:
         self.n_y = int(round((int(self.n_y) - 1) * half / 0.012)) + 1
         self.y_max = half
 
-    def tables(self, wheelset, pair_key: str, sections, should_stop=None):
-        from simcore.contact.tables import build_contact_table
+    def tables(self, wheelset, pair_key: str, sections, should_stop=None, route_key=""):
+        """The tables of ``wheelset`` (memo key ``pair_key``) over ``sections`` of the
+        route ``route_key``, built incrementally from the last ones of that key."""
         from simcore.contact.track_tables import (
-            TrackContactTables,
-            _pack_section,
+            _reusable_rows,
             _section_signature,
-            assemble_rows,
-            local_part_names,
-            part_names_of,
+            build_track_tables,
+            wheelset_signature,
         )
 
         t0 = time.perf_counter()
+        sections = list(sections)
         self._fix_range(wheelset, sections)
-        s = np.array([x for x, _ in sections], float)
-        sec = np.empty(s.size, np.int32)
-        rows: list[tuple] = []              # as track_tables.assemble_rows takes them
-        row_of: dict[str, int] = {}
-        last_roll = None
-        for i, (_, track) in enumerate(sections):
-            checkpoint(should_stop)
-            sig = _section_signature(track)
-            if sig not in row_of:
-                key = (pair_key, sig)
-                if key in self.sections:
-                    packed = self.sections[key]
-                    self.stats["sections_reused"] += 1
-                else:
-                    tab = build_contact_table(wheelset, track, y_max=self.y_max, n_y=self.n_y,
-                                              roll_guess=last_roll)
-                    last_roll = tab.roll.reshape(-1)
-                    packed = _pack_section(tab, track, wheelset, self.E, self.nu)
-                    self.sections[key] = packed
-                    self.stats["sections_built"] += 1
-                row_of[sig] = len(rows)
-                f, pidx, z_, r_ = packed
-                rows.append((f, pidx, local_part_names(track), z_, r_))
-            sec[i] = row_of[sig]
-        names = part_names_of(track for _, track in sections)
-        fields, part, zc, roll = assemble_rows(rows, names, self.n_y)
-        y = np.linspace(-self.y_max, self.y_max, self.n_y)
-        out = TrackContactTables(s, y, sec, fields, part, zc, roll, names, wheelset.a0)
+        key = (pair_key, route_key)
+        previous = self.last.pop(key, None)
+        old = _reusable_rows(previous, wheelset_signature(wheelset), self.y_max, self.n_y,
+                             self.E, self.nu)
+        distinct = {_section_signature(track) for _, track in sections}
+        reused = sum(1 for sig in distinct if sig in old)
+        out = build_track_tables(wheelset, sections, y_max=self.y_max, n_y=self.n_y,
+                                 E=self.E, nu=self.nu, should_stop=should_stop,
+                                 workers=self.workers, previous=previous)
+        self.last[key] = out
+        while len(self.last) > self.KEEP:
+            self.last.pop(next(iter(self.last)))
+        self.stats["sections_reused"] += reused
+        self.stats["sections_built"] += len(distinct) - reused
         self.stats["seconds"] += time.perf_counter() - t0
         return out
 
@@ -400,7 +408,7 @@ def run_pass(case, wheel_profiles, worn: WornRoute, memo: TableMemo, *, should_s
     tables = []
     for i, (pair, ws) in enumerate(zip(system.wheel_pairs, system.wheelsets)):
         key = f"{pair.pair_key()}:{system.table_radius[i]:.6f}"
-        tables.append(memo.tables(ws, key, sections, should_stop))
+        tables.append(memo.tables(ws, key, sections, should_stop, route_key=worn.route_key))
     t_tables = time.perf_counter() - t0
 
     V = case.speed
