@@ -26,26 +26,33 @@ INCLINATION_1_40 = float(np.arctan(1.0 / 40.0))
 
 
 class PlainGeometry:
-    """Plain track of one rail profile, straight (``radius`` None) or one constant radius
-    [m] (> 0 a curve to the left), ``length`` [m]; section every ``spacing`` [m] (all
-    the same section, so the tables build one row until the rails wear)."""
+    """Plain track of one rail profile, ``length`` [m]: straight (``radius`` None), one
+    constant radius [m] (> 0 a curve to the left), or, with ``knots`` ((s [m], curvature
+    [1/m]), ...), the curvature interpolated linearly between the knots (linear
+    curvature ramps: clothoid transitions; no cant, as in every route of the
+    dynamics).  Sections every ``spacing`` [m] of :meth:`suggested_positions` are all
+    the same section, so the tables build one row until the rails wear."""
 
     direction = "facing"
 
     def __init__(self, length: float, radius: float | None = None, *, rail: str = "60E1",
                  inclination: float = INCLINATION_1_40, gauge: float = 1.435,
-                 name: str = "plain"):
+                 name: str = "plain", knots=None):
         from simcore.contact.wheelset import plain_track
         from simcore.profiles.catalogue import get_profile
 
         self.length = float(length)
         self.kappa = 0.0 if radius is None else 1.0 / float(radius)
+        self.knots = None if knots is None else np.asarray(knots, float).reshape(-1, 2)
         self.route = name
         self.key_points: dict = {}
         self._track = plain_track(get_profile(rail), gauge=gauge, inclination=inclination)
 
     def curvature(self, s):
-        return np.full_like(np.asarray(s, float), self.kappa)
+        s = np.asarray(s, float)
+        if self.knots is not None:
+            return np.interp(s, self.knots[:, 0], self.knots[:, 1])
+        return np.full_like(s, self.kappa)
 
     def section(self, s: float):
         return self._track

@@ -66,15 +66,24 @@ def switch_section(offset_from_toe: float):
         yield
 
 
-def sweep(wheel: str | None, shifts_mm, *, load=50e3, speed=20.0, eta=0.002,
-          section: float | None = None) -> list[dict]:
+def points_spec(profile) -> dict:
+    """An inline profile spec of a :class:`~simcore.profiles.profile.Profile` (own frame, m)."""
+    return {"points": [[float(a), float(b)] for a, b in zip(profile.y, profile.z)], "units": "m"}
+
+
+def sweep(wheel: str | dict | None, shifts_mm, *, load=50e3, speed=20.0, eta=0.002,
+          section: float | None = None, track: dict | None = None) -> list[dict]:
     """Positions of a ``contact_analysis`` run: the wheelset at each lateral shift [mm],
     ``load`` [N] per wheel, ``speed`` [m/s], a lateral creepage ``eta`` set by the
-    lateral velocity (eta * speed) on top of the kinematic creepages."""
+    lateral velocity (eta * speed) on top of the kinematic creepages.  ``wheel``: a
+    reference file name, None (S1002) or a profile spec; ``track``: the contact case's
+    track (default new 60E1 at 1:40)."""
     from simcore.analyses.contact_analysis import ContactCase, simulate
 
+    spec = wheel if isinstance(wheel, dict) else wheel_profile(wheel)
     case = ContactCase.model_validate({
-        "wheelset": {"left": {"profile": wheel_profile(wheel), "radius": 0.46}},
+        **({"track": track} if track is not None else {}),
+        "wheelset": {"left": {"profile": spec, "radius": 0.46}},
         "load": {"vertical_per_wheel": load}, "speed": speed,
         "creep_law": {"law": "fastsim"},
         "positions": [{"y": y * 1e-3, "lateral_velocity": eta * speed} for y in shifts_mm]})
