@@ -158,3 +158,37 @@ def main(argv: list[str]) -> None:
 
 if __name__ == "__main__":
     main(sys.argv[1:])
+
+
+# --------------------------------------------------------------------------------------
+# The check on wheels the product wears itself, on the rails they run on
+
+#: The line of the plain-track evolution: straight, a left curve of R 600 m, straight, a
+#: right curve of R 1000 m, straight, with 10 m linear curvature ramps; (s [m], 1/m).
+LINE_KNOTS = ((0, 0), (15, 0), (25, 1 / 600), (50, 1 / 600), (60, 0), (65, 0),
+              (75, -1 / 1000), (95, -1 / 1000), (105, 0), (111, 0))
+
+
+def evolve_on_plain_line(steps: int, wheel_step_mm: float, speed_kmh: float = 60.0):
+    """Wear S1002 wheels with the product's evolution (:mod:`simcore.evolution.plain`):
+    the laden two-axle timber wagon of [Doulgerakis2013] at ``speed_kmh`` over
+    :data:`LINE_KNOTS` on 60E1 1:40 (run 10..110 m), ``steps`` steps of at most
+    ``wheel_step_mm`` of wheel depth (rails 1 mm), stopping at the horizon only.
+    Returns the :class:`~simcore.evolution.loop.Evolution` after its run."""
+    from simcore.evolution.kind import run_evolution
+    from simcore.evolution.plain import PlainGeometry, plain_evolution
+    from simcore.evolution.scenario import WearEvolutionCase
+
+    case = WearEvolutionCase.model_validate({
+        "turnout": {"catalogue": "uic60_760_1_15", "route": "through", "hand": "right",
+                    "direction": "facing"},
+        "traffic": [{"vehicle": {"catalogue": "timber_wagon_2axle", "load_state": "laden"},
+                     "speed_kmh": speed_kmh, "passes_per_day": 40}],
+        "horizon": {"years": 50}, "limits": {"stop_at": "horizon"},
+        "step": {"max_steps": steps, "wheel_max_depth_mm": wheel_step_mm,
+                 "rail_max_depth_mm": 1.0},
+        "run_from": 10.0, "run_to": 110.0, "figures": False,
+        "numerics": {"section_spacing": 5.0, "table_points": 61, "time_step": 1e-3}})
+    evo = plain_evolution(case, [PlainGeometry(111.0, knots=LINE_KNOTS)])
+    run_evolution(evo)
+    return evo
