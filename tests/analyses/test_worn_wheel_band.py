@@ -192,3 +192,51 @@ def evolve_on_plain_line(steps: int, wheel_step_mm: float, speed_kmh: float = 60
     evo = plain_evolution(case, [PlainGeometry(111.0, knots=LINE_KNOTS)])
     run_evolution(evo)
     return evo
+
+
+#: The wheel that wears most on :data:`LINE_KNOTS`: the leading wheelset's right wheel, the
+#: outer wheel of the R 600 m left curve (its flange root).
+EVOLVED_WHEEL = "t0.ws1.right"
+
+
+@pytest.fixture(scope="module")
+def evolved():
+    """(new, evolved) profiles of :data:`EVOLVED_WHEEL` after 8 steps of at most 0.2 mm."""
+    evo = evolve_on_plain_line(steps=8, wheel_step_mm=0.2)
+    profiles = evo.history.wheel_profiles[EVOLVED_WHEEL]
+    return profiles[0], profiles[-1], evo
+
+
+def _depth_mm(new, worn):
+    """Radius lost [mm] on ``new``'s points (vertical, in the wheel frame)."""
+    return (np.interp(new.y, worn.y, worn.z) - new.z) * 1e3
+
+
+@pytest.mark.slow
+def test_the_evolution_wears_the_wheel_measurably_on_the_flange_root(evolved):
+    new, worn, evo = evolved
+    depth = _depth_mm(new, worn)
+    # measurable: tenths of a millimetre, on the flange side of the tread (S < -20 mm)
+    assert depth.max() > 0.3
+    assert new.y[np.argmax(depth)] < -0.020
+    # the inner wheel of that curve wears far less
+    inner = evo.history.wheel_profiles["t0.ws1.left"]
+    assert _depth_mm(inner[0], inner[-1]).max() < 0.2 * depth.max()
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason=(
+    "issue 13's published statement is not reproduced: on this line the evolution wears the "
+    "flange root, not the tread (no track irregularities, so no tread wear spreading), and "
+    "the tread band and tread T_gamma of the evolved wheel on 60E1 1:40 stay within 0.1 % "
+    "of new S1002's (docs/wear-evolution.md, Physics checks)"))
+def test_evolved_wheel_widens_the_tread_band_and_lowers_tread_T_gamma(evolved):
+    """Worn wheels widen the contact band and lower T_gamma on the tread (issue 13's
+    statement for S1002). Measurable here means a band wider by at least 1 mm and a mean
+    tread T_gamma (|y| <= 4 mm) at least 5 % lower; both thresholds are ours."""
+    new, worn, _ = evolved
+    shifts = np.arange(-8.0, 8.001, 1.0)
+    b_new = band(sweep(points_spec(new), shifts), "left")
+    b_worn = band(sweep(points_spec(worn), shifts), "left")
+    assert b_worn["band_mm"] >= b_new["band_mm"] + 1.0
+    assert b_worn["tg_mean"] <= 0.95 * b_new["tg_mean"]
