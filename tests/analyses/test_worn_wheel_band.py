@@ -227,9 +227,9 @@ def test_the_evolution_wears_the_wheel_measurably_on_the_flange_root(evolved):
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason=(
     "issue 13's published statement is not reproduced: on this line the evolution wears the "
-    "flange root, not the tread (no track irregularities, so no tread wear spreading), and "
-    "the tread band and tread T_gamma of the evolved wheel on 60E1 1:40 stay within 0.1 % "
-    "of new S1002's (docs/wear-evolution.md, Physics checks)"))
+    "flange root, hardly the tread (no track irregularities, so no tread wear spreading); "
+    "on new 60E1 1:40 the evolved wheel's tread band is 0.4 mm wider and its tread T_gamma "
+    "1.7 % higher than new S1002's (docs/wear-evolution.md, Physics checks)"))
 def test_evolved_wheel_widens_the_tread_band_and_lowers_tread_T_gamma(evolved):
     """Worn wheels widen the contact band and lower T_gamma on the tread (issue 13's
     statement for S1002). Measurable here means a band wider by at least 1 mm and a mean
