@@ -225,7 +225,7 @@ def test_the_evolution_wears_the_wheel_measurably_on_the_flange_root(evolved):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "issue 13's published statement is not reproduced: on this line the evolution wears the "
     "flange root, hardly the tread (no track irregularities, so no tread wear spreading); "
     "on new 60E1 1:40 the evolved wheel's tread band is 0.4 mm wider and its tread T_gamma "
