@@ -209,8 +209,9 @@ class WornRoute:
 
     @property
     def route_key(self) -> str:
-        """Names this worn route among those of one evolution (the table memo's key)."""
-        return f"{self.route_name}:{'trailing' if self.flip else 'facing'}:{id(self)}"
+        """Names this worn route among those of one evolution (the table memo's key; rows
+        are reused by section content, so two evolutions sharing a memo may share it)."""
+        return f"{self.route_name}:{'trailing' if self.flip else 'facing'}"
 
     def curvature(self, s):
         return self.adapter.curvature(s)
