@@ -70,7 +70,9 @@ def plain_evolution(case, routes, *, spacing: float | None = None):
 
     The items share one rail wear map (as a turnout's routes do): a line whose
     wheels run over left and right curves wears both rails' gauge faces, and
-    what the tables see of it follows ``step.table_tolerance_mm``."""
+    what the tables see of it follows ``step.table_tolerance_mm``.  The scenario still
+    checks ``run_from``/``run_to`` against its turnout's length (111.4 m for
+    UIC60-760-1:15), which bounds the plain run: a limit of this test-side helper."""
     from simcore.analyses.turnout_pass import RouteAdapter
     from simcore.evolution.loop import Evolution
     from simcore.evolution.passes import RailWear, WornRoute
