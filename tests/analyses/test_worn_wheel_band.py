@@ -66,15 +66,24 @@ def switch_section(offset_from_toe: float):
         yield
 
 
-def sweep(wheel: str | None, shifts_mm, *, load=50e3, speed=20.0, eta=0.002,
-          section: float | None = None) -> list[dict]:
+def points_spec(profile) -> dict:
+    """An inline profile spec of a :class:`~simcore.profiles.profile.Profile` (own frame, m)."""
+    return {"points": [[float(a), float(b)] for a, b in zip(profile.y, profile.z)], "units": "m"}
+
+
+def sweep(wheel: str | dict | None, shifts_mm, *, load=50e3, speed=20.0, eta=0.002,
+          section: float | None = None, track: dict | None = None) -> list[dict]:
     """Positions of a ``contact_analysis`` run: the wheelset at each lateral shift [mm],
     ``load`` [N] per wheel, ``speed`` [m/s], a lateral creepage ``eta`` set by the
-    lateral velocity (eta * speed) on top of the kinematic creepages."""
+    lateral velocity (eta * speed) on top of the kinematic creepages.  ``wheel``: a
+    reference file name, None (S1002) or a profile spec; ``track``: the contact case's
+    track (default new 60E1 at 1:40)."""
     from simcore.analyses.contact_analysis import ContactCase, simulate
 
+    spec = wheel if isinstance(wheel, dict) else wheel_profile(wheel)
     case = ContactCase.model_validate({
-        "wheelset": {"left": {"profile": wheel_profile(wheel), "radius": 0.46}},
+        **({"track": track} if track is not None else {}),
+        "wheelset": {"left": {"profile": spec, "radius": 0.46}},
         "load": {"vertical_per_wheel": load}, "speed": speed,
         "creep_law": {"law": "fastsim"},
         "positions": [{"y": y * 1e-3, "lateral_velocity": eta * speed} for y in shifts_mm]})
@@ -149,3 +158,85 @@ def main(argv: list[str]) -> None:
 
 if __name__ == "__main__":
     main(sys.argv[1:])
+
+
+# --------------------------------------------------------------------------------------
+# The check on wheels the product wears itself, on the rails they run on
+
+#: The line of the plain-track evolution: straight, a left curve of R 600 m, straight, a
+#: right curve of R 1000 m, straight, with 10 m linear curvature ramps; (s [m], 1/m).
+LINE_KNOTS = ((0, 0), (15, 0), (25, 1 / 600), (50, 1 / 600), (60, 0), (65, 0),
+              (75, -1 / 1000), (95, -1 / 1000), (105, 0), (111, 0))
+
+
+def evolve_on_plain_line(steps: int, wheel_step_mm: float, speed_kmh: float = 60.0):
+    """Wear S1002 wheels with the product's evolution (:mod:`simcore.evolution.plain`):
+    the laden two-axle timber wagon of [Doulgerakis2013] at ``speed_kmh`` over
+    :data:`LINE_KNOTS` on 60E1 1:40 (run 10..110 m), ``steps`` steps of at most
+    ``wheel_step_mm`` of wheel depth (rails 1 mm), stopping at the horizon only.
+    Returns the :class:`~simcore.evolution.loop.Evolution` after its run."""
+    from simcore.evolution.kind import run_evolution
+    from simcore.evolution.plain import PlainGeometry, plain_evolution
+    from simcore.evolution.scenario import WearEvolutionCase
+
+    case = WearEvolutionCase.model_validate({
+        "turnout": {"catalogue": "uic60_760_1_15", "route": "through", "hand": "right",
+                    "direction": "facing"},
+        "traffic": [{"vehicle": {"catalogue": "timber_wagon_2axle", "load_state": "laden"},
+                     "speed_kmh": speed_kmh, "passes_per_day": 40}],
+        "horizon": {"years": 50}, "limits": {"stop_at": "horizon"},
+        "step": {"max_steps": steps, "wheel_max_depth_mm": wheel_step_mm,
+                 "rail_max_depth_mm": 1.0},
+        "run_from": 10.0, "run_to": 110.0, "figures": False,
+        "numerics": {"section_spacing": 5.0, "table_points": 61, "time_step": 1e-3}})
+    evo = plain_evolution(case, [PlainGeometry(111.0, knots=LINE_KNOTS)])
+    run_evolution(evo)
+    return evo
+
+
+#: The wheel that wears most on :data:`LINE_KNOTS`: the leading wheelset's right wheel, the
+#: outer wheel of the R 600 m left curve (its flange root).
+EVOLVED_WHEEL = "t0.ws1.right"
+
+
+@pytest.fixture(scope="module")
+def evolved():
+    """(new, evolved) profiles of :data:`EVOLVED_WHEEL` after 8 steps of at most 0.2 mm."""
+    evo = evolve_on_plain_line(steps=8, wheel_step_mm=0.2)
+    profiles = evo.history.wheel_profiles[EVOLVED_WHEEL]
+    return profiles[0], profiles[-1], evo
+
+
+def _depth_mm(new, worn):
+    """Radius lost [mm] on ``new``'s points (vertical, in the wheel frame)."""
+    return (np.interp(new.y, worn.y, worn.z) - new.z) * 1e3
+
+
+@pytest.mark.slow
+def test_the_evolution_wears_the_wheel_measurably_on_the_flange_root(evolved):
+    new, worn, evo = evolved
+    depth = _depth_mm(new, worn)
+    # measurable: tenths of a millimetre, on the flange side of the tread (S < -20 mm)
+    assert depth.max() > 0.3
+    assert new.y[np.argmax(depth)] < -0.020
+    # the inner wheel of that curve wears far less
+    inner = evo.history.wheel_profiles["t0.ws1.left"]
+    assert _depth_mm(inner[0], inner[-1]).max() < 0.2 * depth.max()
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "issue 13's published statement is not reproduced: on this line the evolution wears the "
+    "flange root, hardly the tread (no track irregularities, so no tread wear spreading); "
+    "on new 60E1 1:40 the evolved wheel's tread band is 0.4 mm wider and its tread T_gamma "
+    "1.7 % higher than new S1002's (docs/wear-evolution.md, Physics checks)"))
+def test_evolved_wheel_widens_the_tread_band_and_lowers_tread_T_gamma(evolved):
+    """Worn wheels widen the contact band and lower T_gamma on the tread (issue 13's
+    statement for S1002). Measurable here means a band wider by at least 1 mm and a mean
+    tread T_gamma (|y| <= 4 mm) at least 5 % lower; both thresholds are ours."""
+    new, worn, _ = evolved
+    shifts = np.arange(-8.0, 8.001, 1.0)
+    b_new = band(sweep(points_spec(new), shifts), "left")
+    b_worn = band(sweep(points_spec(worn), shifts), "left")
+    assert b_worn["band_mm"] >= b_new["band_mm"] + 1.0
+    assert b_worn["tg_mean"] <= 0.95 * b_new["tg_mean"]
