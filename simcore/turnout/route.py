@@ -38,6 +38,10 @@ Direction = Literal["facing", "trailing"]
 SECTION_KEY_RESOLUTION = 1e-6
 #: Largest number of cached base sections per geometry.
 SECTION_CACHE_SIZE = 4096
+#: The section refinement (:meth:`RouteGeometry.suggested_positions`) checks
+#: the route from this far [m] before its first key point (other than the
+#: model's ends) to this far past its last: the rails are plain beyond.
+REFINE_MARGIN = 2.0
 
 
 class BaseSections:
@@ -197,12 +201,37 @@ class RouteGeometry:
         return dict(sorted(kp.items(), key=lambda kv: kv[1]))
 
     def suggested_positions(self, max_step: float = 1.0) -> np.ndarray:
-        """Positions [m] at which to tabulate contact: dense where the rails
-        change quickly (switch toe to full switch width, knuckle to nose),
-        at most ``max_step`` apart elsewhere; increasing, within ``0..length``."""
-        sb = np.asarray(self.base.base_suggested_positions(max_step), dtype=float)
+        """Positions [m] at which to tabulate contact: at most ``max_step`` apart,
+        dense where the design says the rails change quickly (switch toe to full
+        switch width, knuckle to nose), and refined from the geometry
+        (:func:`simcore.turnout.placement.refine_positions`) until the linear
+        interpolation between neighbouring sections is within 0.05 mm of the rails
+        or the interval is 0.02 m short (a rail that begins or ends, such as a
+        switch-rail tip, in either direction of travel); increasing, within
+        ``0..length``.  Computed once per base geometry and ``max_step``."""
+        sb = self.base_positions(max_step)
         s = self.to_base(sb)
         return np.unique(np.clip(s, 0.0, self.length))
+
+    def base_positions(self, max_step: float) -> np.ndarray:
+        """:meth:`suggested_positions` in base (facing) coordinates [m]."""
+        from simcore.turnout.placement import refine_positions
+
+        memo = self.base.__dict__.setdefault("_refined_positions", {})
+        key = round(float(max_step), 9)
+        if key not in memo:
+            sb = np.asarray(self.base.base_suggested_positions(max_step), dtype=float)
+            kp = [v for k, v in self.base.base_key_points().items()
+                  if k not in ("model_start", "model_end")]
+            lo = min(kp) - REFINE_MARGIN if kp else None
+            hi = max(kp) + REFINE_MARGIN if kp else None
+
+            def base_track(x: float) -> Track:
+                left, right = self.base.base_section(x)
+                return Track(TrackSide(left), TrackSide(right), float(self.base.base_gauge(x)))
+
+            memo[key] = refine_positions(base_track, sb, 0.5 * self.gauge_nominal, lo=lo, hi=hi)
+        return memo[key].copy()
 
     def plan(self, s):
         """Plan position ``(x, y)`` [m] of the route centreline at ``s`` in the

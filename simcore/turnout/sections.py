@@ -824,10 +824,12 @@ class ParametricSections(BaseSections):
         if not self._in_window(Y, mirrored, width, half):
             return None
         role = rl.role(sig)
-        if rl.rail_id.endswith("stock") and 0.0 < Y - half < d.switch_tip_width and not mirrored:
-            # between the tangent point and the actual toe the stock rail guides: it is
-            # put on the route gauge line (a simplification of <= switch_tip_width)
-            Y = half
+        # Between the tangent point and the toe the straight stock rail guides the
+        # diverging route from where it is: its offset from the route's gauge line
+        # grows continuously from 0 to the switch-tip width at the toe.  (It used to
+        # be put on the gauge line there, which left a step of the tip width in the
+        # stock rail's gauge face at the toe: the trailing-move force spikes of
+        # issue 8, docs/turnout-pass.md.)
         incl = 0.0 if rl.kind in ("wing", "check") else d.inclination
         dz = 0.0
         meta = {"turnout_rail": rl.rail_id, "turnout_index": rl.extra.get("turnout", 1),
