@@ -824,12 +824,19 @@ class ParametricSections(BaseSections):
         if not self._in_window(Y, mirrored, width, half):
             return None
         role = rl.role(sig)
-        # Between the tangent point and the toe the straight stock rail guides the
-        # diverging route from where it is: its offset from the route's gauge line
-        # grows continuously from 0 to the switch-tip width at the toe.  (It used to
-        # be put on the gauge line there, which left a step of the tip width in the
-        # stock rail's gauge face at the toe: the trailing-move force spikes of
-        # issue 8, docs/turnout-pass.md.)
+        if (self.route == "through" and rl.rail_id.endswith("stock")
+                and 0.0 < Y - half < d.switch_tip_width and not mirrored):
+            # through route: the diverging side's stock rail follows the lead curve
+            # from the tangent point in this model; the real one is straight (bent at
+            # the toe), so between the tangent point and the toe it is put on the
+            # through route's gauge line.  On a diverging route (and a crossover) the
+            # stock rail that guides there is the straight one and stays where it is:
+            # its offset from the route's gauge line grows continuously from 0 at the
+            # tangent point to the switch-tip width at the toe.  Snapping it too left
+            # a step of the tip width (2 mm) in its gauge face at the toe, which a
+            # flange meets from behind in a trailing move (issue 8,
+            # docs/turnout-pass.md).
+            Y = half
         incl = 0.0 if rl.kind in ("wing", "check") else d.inclination
         dz = 0.0
         meta = {"turnout_rail": rl.rail_id, "turnout_index": rl.extra.get("turnout", 1),
