@@ -105,21 +105,21 @@ def _catalogue_route_facts(turnout_json: str, section_spacing: float | None) -> 
     from simcore.turnout.catalogue import TurnoutChoice
 
     route = TurnoutChoice.model_validate_json(turnout_json).build()
-    n = (None if section_spacing is None
-         else len(RouteAdapter(route, section_spacing).table_positions()))
+    n = None if section_spacing is None else len(route.design_positions(section_spacing))
     return float(route.length), n
 
 
 def route_facts(turnout, section_spacing: float | None = None) -> tuple:
-    """(length [m], table positions at ``section_spacing`` or None) of a turnout
-    choice.  Catalogue turnouts are memoised by their scenario entry (their
+    """(length [m], number of table positions at ``section_spacing`` or None) of a
+    turnout choice: the design's positions (``RouteGeometry.design_positions``), not
+    the geometry refinement's, which builds sections (about 10 % more; seconds of
+    CPU) and is not worth it for an estimate.  Catalogue turnouts are memoised by their scenario entry (their
     geometry is fixed by it and the code version), so that validating and costing a
     submission does not lay out the turnout again; imported geometry is built."""
     if turnout.imported is None:
         return _catalogue_route_facts(turnout.model_dump_json(), section_spacing)
     route = turnout.build()
-    n = (None if section_spacing is None
-         else len(RouteAdapter(route, section_spacing).table_positions()))
+    n = None if section_spacing is None else len(route.design_positions(section_spacing))
     return float(route.length), n
 
 

@@ -213,6 +213,14 @@ class RouteGeometry:
         s = self.to_base(sb)
         return np.unique(np.clip(s, 0.0, self.length))
 
+    def design_positions(self, max_step: float = 1.0) -> np.ndarray:
+        """:meth:`suggested_positions` before the refinement from the geometry: the
+        design's own rule, cheap (no section is built).  For estimates (the cost of
+        a submission); the refinement adds about 10 % (1:9 R190 diverging 279 -> 309
+        sections, seed-004 crossover 563 -> 613)."""
+        sb = np.asarray(self.base.base_suggested_positions(max_step), dtype=float)
+        return np.unique(np.clip(self.to_base(sb), 0.0, self.length))
+
     def base_positions(self, max_step: float) -> np.ndarray:
         """:meth:`suggested_positions` in base (facing) coordinates [m]."""
         from simcore.turnout.placement import refine_positions

@@ -40,10 +40,10 @@ def test_turnout_pass_steps_follow_the_run_length_speed_and_step():
 
 
 def test_turnout_pass_table_cells_scale_with_points_and_memory_with_cells():
-    from simcore.analyses.turnout_pass import RouteAdapter
 
     case = _pass(numerics={"table_points": 241, "section_spacing": 1.0})
-    sections = len(RouteAdapter(case.turnout.build(), 1.0).table_positions())
+    # the estimate counts the design's positions (the geometry refinement adds ~10 %)
+    sections = len(case.turnout.build().design_positions(1.0))
     cost = estimate_cost(case)
     assert cost.table_cells == sections * 241
     assert cost.memory_bytes >= cost.table_cells * TABLE_BYTES_PER_CELL
