@@ -40,7 +40,6 @@ def test_turnout_pass_steps_follow_the_run_length_speed_and_step():
 
 
 def test_turnout_pass_table_cells_scale_with_points_and_memory_with_cells():
-
     case = _pass(numerics={"table_points": 241, "section_spacing": 1.0})
     # the estimate counts the design's positions (the geometry refinement adds ~10 %)
     sections = len(case.turnout.build().design_positions(1.0))
