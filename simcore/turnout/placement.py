@@ -46,9 +46,11 @@ import numpy as np
 #: Largest error [m] of the linear interpolation, between two neighbouring
 #: sections, of a rail's gauge-point ``Y`` or top ``Z`` at the interval's
 #: interior check points.  0.05 mm: the lateral grid of the contact tables
-#: (481 points over +-12 mm) and about half the Hertz penetration of a
-#: static wheel load (0.1 mm for 60 kN on S1002/60E1), so that the
-#: interpolated rail cannot add a penetration comparable to the real one.
+#: (481 points over +-12 mm) and below the Hertz penetration of a static wheel
+#: load (hertz_exact with wheel radius 0.46 m on a 0.3 m rail crown, transverse
+#: wheel curvature neglected: 0.062 mm at 45 kN, 0.075 mm at 60 kN, 0.115 mm at
+#: 115 kN), so that the interpolated rail cannot add a penetration comparable
+#: to the real one (a tolerance chosen, not tuned).
 INTERPOLATION_TOLERANCE = 0.05e-3
 
 #: Shortest section interval [m] the refinement makes: at a discontinuity of
