@@ -26,14 +26,18 @@ of the two ends within :data:`INTERPOLATION_TOLERANCE`, or the interval is
 
 A rail present at one end of an interval and not at the other (a rail that
 begins or ends: a switch-rail tip, a nose tip, a wing or check rail that
-enters the lateral window) is a discontinuity of the geometry: its interval
-is halved down to :data:`MIN_SECTION_STEP`.  The contact force of such a rail
-is faded in over that interval (``simcore.dynamics.kernels.lookup_faded``).
+enters the lateral window) is compared on the rails both ends hold; its own
+contact is faded in or out over the interval
+(``simcore.dynamics.kernels.lookup_faded``), whose length the neighbouring
+rails' geometry then bounds (0.1-0.46 m at the catalogue switch toes, 0.02 m
+at the nose tips from the design's grid).  Halving such intervals down to
+:data:`MIN_SECTION_STEP` (:data:`RAIL_ENDS_REFINED`) was tried and measured
+worse: see there.
 
 So the spacing is derived from the geometry: near a rail whose head changes
 at a rate ``g'' `` [1/m] (second derivative of ``Y`` or ``Z`` along ``s``)
 the interval is about ``sqrt(8 tol / g'')`` (linear interpolation error
-``h^2 g'' / 8``), and at a discontinuity it is ``MIN_SECTION_STEP``.  The
+``h^2 g'' / 8``), and never below ``MIN_SECTION_STEP``.  The
 rule adds to the positions the route suggests (a uniform largest spacing and
 the design-based dense stretches of :mod:`simcore.turnout.sections`); it
 never removes one.
@@ -58,6 +62,15 @@ INTERPOLATION_TOLERANCE = 0.05e-3
 #: rail's contact.  0.02 m, the spacing the catalogue turnouts already use
 #: from the knuckle to past the nose tip.
 MIN_SECTION_STEP = 0.02
+
+#: Halve an interval whose ends hold different rails (a rail that begins or
+#: ends) down to MIN_SECTION_STEP.  Off: measured, a switch-rail tip that ends
+#: within 0.02 m in a trailing move drops a loaded flange contact at once (the
+#: 1:15 diverging trailing pass at 40 km/h then derails 0.41 m past the toe,
+#: and runs through with the design's 0.9 m interval); such an interval is
+#: refined only by the interpolation of the rails that both ends hold, and the
+#: kernel's fade of the rail spans it.
+RAIL_ENDS_REFINED = False
 
 #: Interior points of an interval (fractions of its length) at which the
 #: interpolation is checked: a quarter point on either side of the midpoint
@@ -94,13 +107,13 @@ def head_features(track, gauge_half: float) -> dict:
 def interpolation_error(fa: dict, fb: dict, fm: dict, frac: float) -> float:
     """Largest difference [m] between the features ``fm`` of a section at fraction
     ``frac`` of an interval and the linear interpolation of its ends ``fa``,
-    ``fb``; ``inf`` when the three do not hold the same rails."""
-    if fa.keys() != fb.keys() or fa.keys() != fm.keys():
+    ``fb``, over the rails all three hold (``inf`` when they differ and
+    :data:`RAIL_ENDS_REFINED` is set)."""
+    if RAIL_ENDS_REFINED and (fa.keys() != fb.keys() or fa.keys() != fm.keys()):
         return float("inf")
     err = 0.0
-    for k, (ya, za) in fa.items():
-        yb, zb = fb[k]
-        ym, zm = fm[k]
+    for k in fa.keys() & fb.keys() & fm.keys():
+        (ya, za), (yb, zb), (ym, zm) = fa[k], fb[k], fm[k]
         err = max(err, abs(ym - (ya + frac * (yb - ya))), abs(zm - (za + frac * (zb - za))))
     return err
 

@@ -206,8 +206,9 @@ class RouteGeometry:
         switch width, knuckle to nose), and refined from the geometry
         (:func:`simcore.turnout.placement.refine_positions`) until the linear
         interpolation between neighbouring sections is within 0.05 mm of the rails
-        or the interval is 0.02 m short (a rail that begins or ends, such as a
-        switch-rail tip, in either direction of travel); increasing, within
+        or the interval is 0.02 m short, in either direction of travel (a rail that
+        begins or ends, such as a switch-rail tip, is faded over the interval its
+        neighbours' geometry leaves); increasing, within
         ``0..length``.  Computed once per base geometry and ``max_step``."""
         sb = self.base_positions(max_step)
         s = self.to_base(sb)

@@ -1,9 +1,9 @@
 """Where the contact-table sections are placed (simcore/turnout/placement.py).
 
 The sections of a route must resolve every place where the rails change fast,
-in either direction of travel: a rail that begins or ends (switch-rail tip,
-nose tip) within MIN_SECTION_STEP, elsewhere the rails' gauge points and tops
-interpolating linearly between neighbouring sections.  Before this rule the
+in either direction of travel: the rails' gauge points and tops interpolate
+linearly between neighbouring sections (within the tolerance, or the interval
+is MIN_SECTION_STEP short).  Before this rule the
 second (trailing) switch toe of the seed-004 crossover had 0.76 m between the
 section at the toe and the next one, and the kernel faded the switch-rail tip
 out and slid the stock rail over that whole length: 15-83 x static force
@@ -73,13 +73,15 @@ def test_sections_resolve_the_switch_toes_and_heels_in_either_direction(build, e
                                                                           route_name, direction):
     route = build(entry).route(route_name, direction=direction)
     rail_change, error, n = _check(route)
-    # a rail that begins or ends (the switch-rail tip) lies within one short interval
-    # (the old rule: 0.1 m at the 1:9 toe; 0.76 m at the seed-004 crossover's second
-    # toe, not run here: refining the crossover takes about 25 s of CPU)
-    assert 0.0 < rail_change <= MIN_SECTION_STEP + 1e-9
-    # elsewhere near the toes and heels the rails interpolate linearly between sections
+    # near the toes and heels the rails interpolate linearly between sections (the
+    # old rule left 0.87 m before the 1:9 toe, where the straight stock rail leaves
+    # the lead curve's gauge line: 0.4 mm off at a third of the interval)
     assert n > 10
     assert error <= 1.5 * INTERPOLATION_TOLERANCE
+    # the switch-rail tip begins in an interval that the neighbouring rails' geometry
+    # bounds (its contact is faded over it): the old rule had 0.76 m at the seed-004
+    # crossover's second toe (not run here: refining the crossover takes ~25 s CPU)
+    assert 0.0 < rail_change <= 0.25
 
 
 def test_refinement_keeps_the_route_positions_and_mirrors_with_the_direction(build):
