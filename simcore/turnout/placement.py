@@ -57,10 +57,10 @@ import numpy as np
 #: to the real one (a tolerance chosen, not tuned).
 INTERPOLATION_TOLERANCE = 0.05e-3
 
-#: Shortest section interval [m] the refinement makes: at a discontinuity of
-#: the geometry (a rail that begins or ends) this is the fade length of the
-#: rail's contact.  0.02 m, the spacing the catalogue turnouts already use
-#: from the knuckle to past the nose tip.
+#: Shortest section interval [m] the refinement makes (a kink of a rail's
+#: head cannot make it halve forever; with RAIL_ENDS_REFINED it would be the
+#: fade length at a rail that begins or ends).  0.02 m, the spacing the
+#: catalogue turnouts already use from the knuckle to past the nose tip.
 MIN_SECTION_STEP = 0.02
 
 #: Halve an interval whose ends hold different rails (a rail that begins or
