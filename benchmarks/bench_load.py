@@ -160,6 +160,24 @@ def summarise(name: str, results: list[tuple[str, float]], seconds: float) -> di
     }
 
 
+def api_cpu_seconds(api) -> float | None:
+    """User + system CPU time [s] of the API server and its children (uvicorn
+    worker processes), from /proc; None where there is no /proc."""
+    try:
+        import subprocess
+
+        pids = [api.proc.pid] + [int(p) for p in subprocess.run(
+            ["pgrep", "-P", str(api.proc.pid)], capture_output=True, text=True,
+            timeout=10).stdout.split()]
+        total = 0
+        for pid in pids:
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            total += int(fields[11]) + int(fields[12])  # utime, stime [ticks]
+        return total / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def recovery_seconds(base: str, limit: float) -> float | None:
     """Seconds until /health answers 200 within 1 s (None: not within limit)."""
     import httpx
@@ -190,6 +208,16 @@ def main(argv=None) -> int:
                              "(a fresh server's first seconds open its connection pools)")
     parser.add_argument("--worker-nice", type=int, default=10,
                         help="TW_WORKER_NICE of the busy workers (the API shares the machine)")
+    parser.add_argument("--worker-autogroup", choices=("on", "off"), default=None,
+                        help="TW_WORKER_AUTOGROUP_NICE of the busy workers (default: the "
+                             "setting's default)")
+    parser.add_argument("--api-workers", type=int, default=None,
+                        help="uvicorn processes of the API (TW_API_PROCESSES; default: the "
+                             "setting's default)")
+    parser.add_argument("--timing", action="store_true",
+                        help="record where each request's time goes (TW_REQUEST_TIMING_FILE, "
+                             "app.api.timing) and print the breakdown per phase: median "
+                             "request and mean of the slowest 1 %%")
     parser.add_argument("--json", type=Path)
     args = parser.parse_args(argv)
     tree = args.tree.resolve()
@@ -198,12 +226,21 @@ def main(argv=None) -> int:
     pg, redis = PrivatePostgres(root / "pg"), PrivateRedis(root)
     api = workers = None
     figures = {"tree": str(tree), "rate": args.rate, "seconds": args.seconds, "phases": []}
+    timing_file, windows = root / "timing.jsonl", []
     try:
         pg.init()
         redis.start()
         env = service_env(pg.url, redis.url, root / "results", celery_queue="load",
                           max_active_jobs_per_key=100000, reconcile_interval=2.0,
-                          worker_nice=args.worker_nice)
+                          worker_nice=args.worker_nice,
+                          # the busy jobs only spin: no numba kernels to compile first
+                          warmup_kernels=False)
+        if args.worker_autogroup is not None:
+            env["TW_WORKER_AUTOGROUP_NICE"] = "true" if args.worker_autogroup == "on" else "false"
+        if args.api_workers is not None:
+            env["TW_API_PROCESSES"] = str(args.api_workers)
+        if args.timing:
+            env["TW_REQUEST_TIMING_FILE"] = str(timing_file)
         env["PYTHONPATH"] = os.pathsep.join([str(tree), str(REPO / "tests" / "worker")])
         api = ApiServer(env, root / "api.log", cwd=tree)
         api.cli("db", "upgrade")
@@ -237,8 +274,15 @@ def main(argv=None) -> int:
                 figures.setdefault("warmups", []).append(warm)
                 print(json.dumps(warm), flush=True)
             print(f"phase {phase}: {rate:g} req/s for {args.seconds:g} s ...", flush=True)
+            started, load0, cpu0 = time.time(), os.getloadavg()[0], api_cpu_seconds(api)
             results = asyncio.run(gen.run(rate, args.seconds))
+            windows.append((phase, started, time.time()))
             row = summarise(phase, results, args.seconds)
+            # the machine may be shared: the load, and the API's own CPU per request
+            row["load_1min"] = [round(load0, 2), round(os.getloadavg()[0], 2)]
+            if cpu0 is not None:
+                row["api_cpu_ms_per_req"] = round(
+                    1000 * (api_cpu_seconds(api) - cpu0) / max(1, len(results)), 2)
             if phase != "quiet":
                 row["recovery_s"] = recovery_seconds(api.base, args.recovery)
             figures["phases"].append(row)
@@ -253,6 +297,13 @@ def main(argv=None) -> int:
             figures["sigterm_stop_s"] = round(time.monotonic() - t0, 2)
         redis.stop()
         pg.stop()
+        if args.timing and timing_file.exists():
+            from app.api.timing import summarise as timing_summary
+
+            for phase, since, until in windows:
+                breakdown = timing_summary(timing_file, since, until)
+                figures.setdefault("timing", {})[phase] = breakdown
+                print(f"timing {phase} (ms):", json.dumps(breakdown), flush=True)
         if args.json:
             args.json.write_text(json.dumps(figures, indent=2))
     print()
