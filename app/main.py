@@ -185,6 +185,14 @@ def create_app(settings: Settings | None = None, dispatcher=None,
             reconciler = ReconcilerThread(settings, dispatcher)
             reconciler.start()
         app.state.reconciler = reconciler
+        # what start-up built (modules, the app, its schemas) lives as long as the
+        # process: move it out of the collector's generations, so that a full
+        # collection no longer traverses it while a request waits (CPython's
+        # gc.freeze; objects created later are collected as before)
+        import gc
+
+        gc.collect()
+        gc.freeze()
         try:
             yield
         finally:
@@ -227,6 +235,10 @@ def create_app(settings: Settings | None = None, dispatcher=None,
     from starlette.middleware.gzip import GZipMiddleware
 
     app.add_middleware(GZipMiddleware, minimum_size=settings.gzip_min_bytes)
+    if settings.request_timing_file:
+        from app.api.timing import Entered
+
+        app.add_middleware(Entered)
     app.add_middleware(RequestGuard, max_concurrent=settings.max_concurrent_requests,
                        queue_timeout=settings.request_queue_timeout,
                        request_timeout=settings.request_timeout,
@@ -247,6 +259,10 @@ def create_app(settings: Settings | None = None, dispatcher=None,
                             "X-Request-ID", "Content-Disposition"],
             max_age=600)
     app.add_middleware(RequestContext)
+    if settings.request_timing_file:  # diagnosis only: where a request's time goes
+        from app.api.timing import RequestTiming
+
+        app.add_middleware(RequestTiming, path=settings.request_timing_file)
     app.openapi = _custom_openapi(app, settings)
     return app
 

@@ -85,10 +85,18 @@ class Settings(BaseSettings):
     reconcile_interval: float = Field(15.0, gt=0, description="Period of the reconciler.")
     reconcile_in_worker: bool = Field(True, description="Run the reconciler in Celery workers.")
     worker_nice: int = Field(
-        0, ge=0, le=19, description="Scheduling niceness added to the processes that run jobs "
-        "(Celery pool processes, the embedded pool), e.g. 10 on a machine shared with the "
-        "API, so that requests keep their latency while computations saturate the cores. "
+        10, ge=0, le=19, description="Scheduling niceness added to the processes that run jobs "
+        "(Celery pool processes, the embedded pool). Default 10: simulations are batch work "
+        "and the API is interactive, so that requests keep their latency while computations "
+        "saturate the cores (0 = the priority they were started with). "
         "The job's heartbeat thread is niced too: keep lease_seconds generous.")
+    worker_autogroup_nice: bool = Field(
+        True, description="Celery workers also give worker_nice to their Linux autogroup "
+        "(/proc/self/autogroup) when the worker leads its own session (started by setsid, a "
+        "service manager or a container): with the kernel's sched_autogroup, CPU is shared "
+        "between sessions first, and a process's nice value alone does not yield the CPU to "
+        "an API running in another session. No effect where autogroups are off, or when the "
+        "worker shares a shell's session.")
     warmup_kernels: bool = Field(
         True, description="Compile (or load from numba's disk cache) the simulation kernels "
         "when a Celery worker starts, before it takes its first job; a simcore job in a "
@@ -134,6 +142,12 @@ class Settings(BaseSettings):
         "[s] (0 = none): a transaction left open by a stuck request is ended.")
     shutdown_timeout: float = Field(
         10.0, gt=0, le=600, description="On SIGTERM, longest wait for requests in flight [s].")
+
+    api_key_cache_seconds: float = Field(
+        5.0, ge=0, le=300, description="A verified API key is trusted for this long by "
+        "the API process that verified it, without asking the database again [s]. A key "
+        "revoked with the CLI or by another process is refused at most this long after; "
+        "0 = verify every request in the database.")
 
     # --- exposure ------------------------------------------------------------------
     metrics_access: Literal["open", "key", "off"] = Field(
@@ -189,6 +203,10 @@ class Settings(BaseSettings):
         "reconnect.")
 
     # --- misc ----------------------------------------------------------------
+    request_timing_file: str = Field(
+        "", description="Diagnosis: append one JSON line per request with where its time "
+        "went (guard wait, thread-pool waits, database, GC, event-loop lag; "
+        "app.api.timing) to this file. Empty (default) = off.")
     log_level: str = Field("INFO", description="Python logging level.")
     public_url: str = Field(
         "", description="Base URL used in links; empty = taken from each request."

@@ -125,13 +125,57 @@ def run_job(self, job_id: str) -> str:
 _reconciler = None
 
 
-def lower_priority(niceness: int) -> None:
-    """Make this process (one that runs jobs) yield the CPU to the API."""
+def lower_priority(niceness: int, autogroup: bool = False) -> None:
+    """Make this process (one that runs jobs) yield the CPU to the API.
+
+    With ``autogroup``, the niceness is also given to the worker's Linux
+    autogroup (see :func:`lower_autogroup_priority`)."""
     if niceness > 0:
         try:
             os.nice(niceness)
         except OSError as exc:  # pragma: no cover - not permitted here
             log.warning("could not lower the job process priority: %s", exc)
+        if autogroup:
+            lower_autogroup_priority(niceness)
+
+
+AUTOGROUP = "/proc/self/autogroup"
+
+
+def lower_autogroup_priority(niceness: int, path: str = AUTOGROUP) -> bool:
+    """Give ``niceness`` to this process's autogroup; True if it was set.
+
+    Where the kernel groups processes by session (``sched_autogroup_enabled``,
+    the default of most desktop and many server kernels), the scheduler first
+    shares the CPU equally between the groups, and a process's nice value only
+    ranks it against the processes of its own session: a Celery worker started
+    in a session of its own (setsid, a service manager, a container's init)
+    then takes a full share of the CPU from the API however nice its pool
+    processes are.  The group's own nice value, in ``/proc/self/autogroup``,
+    is what ranks it against the API.
+
+    It applies to every process of the session, so it is only set when the
+    session is the worker's: its leader is this pool process's parent (the
+    Celery main process).  A worker started from an interactive shell shares
+    the shell's session, and the shell's other programs must not be niced:
+    nothing is changed there.  The value is never lowered here.
+    """
+    if niceness <= 0 or not os.path.exists(path):
+        return False
+    if os.getsid(0) not in (os.getpid(), os.getppid()):
+        log.info("autogroup niceness not set: the worker is not its session's leader")
+        return False
+    try:
+        with open(path) as fh:  # "/autogroup-123 nice 0"
+            current = int(fh.read().split()[-1])
+        if current >= niceness:
+            return True
+        with open(path, "w") as fh:
+            fh.write(str(niceness))
+        return True
+    except (OSError, ValueError, IndexError) as exc:
+        log.warning("could not lower the worker's autogroup priority: %s", exc)
+        return False
 
 
 @signals.worker_process_init.connect
@@ -141,7 +185,7 @@ def _in_pool_child(**_):
     from app.db.session import dispose_engines
 
     dispose_engines()  # never share connections across fork
-    lower_priority(settings.worker_nice)
+    lower_priority(settings.worker_nice, settings.worker_autogroup_nice)
 
 
 _deliveries = None

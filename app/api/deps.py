@@ -7,11 +7,11 @@ from typing import Annotated, Iterator
 from fastapi import Depends, Request
 from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session
+from starlette.concurrency import run_in_threadpool
 
 from app.api.problems import ProblemException
-from app.db.models import ApiKey
 from app.db.session import session_factory
-from app.services.auth import verify_key
+from app.services.auth import Caller, verified_keys, verify_caller
 from app.settings import Settings
 
 api_key_header = APIKeyHeader(name="X-API-Key", auto_error=False,
@@ -73,12 +73,16 @@ async def single_valued_query(request: Request) -> None:
                                        for name in repeated])
 
 
-def get_caller(
+async def get_caller(
     request: Request,
-    session: Annotated[Session, Depends(get_session)],
     x_api_key: Annotated[str | None, Depends(api_key_header)],
     authorization: Annotated[HTTPAuthorizationCredentials | None, Depends(bearer)],
-) -> ApiKey:
+) -> Caller:
+    """The verified key of the request.  A key verified in the last
+    ``api_key_cache_seconds`` is taken from the process's cache, with no
+    database round trip and no thread-pool hop (app.services.auth.VerifiedKeyCache
+    states the bound on revocation); otherwise it is checked in the database,
+    in a short session of its own that ends before the route's work starts."""
     if authorization is None and request.headers.get("authorization") is not None:
         raise ProblemException(401, "unauthorized", "Malformed Authorization header",
                                "the Authorization header must be: Bearer <key>",
@@ -88,10 +92,10 @@ def get_caller(
         raise ProblemException(401, "unauthorized", "API key required",
                                "send X-API-Key: <key> or Authorization: Bearer <key>",
                                headers={"WWW-Authenticate": 'Bearer realm="turnout-wear"'})
-    key = verify_key(session, token)
-    # End the (SQLite: write-locking) transaction now, so the route's own
-    # work (e.g. validating a scenario) does not hold the database.
-    session.commit()
+    settings = request.app.state.settings
+    key = verified_keys.get(settings.database_url, token)
+    if key is None:
+        key = await run_in_threadpool(_verify_in_database, settings, token)
     if key is None:
         raise ProblemException(401, "unauthorized", "Invalid API key",
                                "the API key is unknown, wrong or revoked",
@@ -99,8 +103,22 @@ def get_caller(
     return key
 
 
+def _verify_in_database(settings: Settings, token: str) -> Caller | None:
+    session = session_factory(settings.database_url)()
+    try:
+        key = verify_caller(session, token)
+        # End the (SQLite: write-locking) transaction now, so the route's own
+        # work (e.g. validating a scenario) does not hold the database.
+        session.commit()
+    finally:
+        session.close()
+    if key is not None:
+        verified_keys.put(settings.database_url, token, key, settings.api_key_cache_seconds)
+    return key
+
+
 SessionDep = Annotated[Session, Depends(get_session)]
 SettingsDep = Annotated[Settings, Depends(get_settings_dep)]
-CallerDep = Annotated[ApiKey, Depends(get_caller)]
+CallerDep = Annotated[Caller, Depends(get_caller)]
 BaseUrlDep = Annotated[str, Depends(base_url)]
 DispatcherDep = Annotated[object, Depends(get_dispatcher)]

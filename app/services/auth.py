@@ -10,6 +10,8 @@ from __future__ import annotations
 import hashlib
 import hmac
 import secrets
+import threading
+import time
 from dataclasses import dataclass
 from datetime import datetime, timedelta
 
@@ -84,6 +86,79 @@ def verify_key(session: Session, token: str) -> ApiKey | None:
     return row
 
 
+@dataclass(frozen=True)
+class Caller:
+    """The verified API key of a request: what routes use of it (its id, to
+    scope every query to the caller's own resources), detached from any
+    session so that one verification can serve several requests."""
+
+    id: str
+    name: str
+    created_at: datetime | None = None
+    revoked_at: None = None  # a verified caller is never revoked
+
+
+class VerifiedKeyCache:
+    """Keys verified in the last ``ttl`` seconds, by the SHA-256 of the whole
+    token (so a wrong secret never matches an entry), per database.
+
+    Bound on revocation: :func:`revoke_key` in this process forgets the key at
+    once; a revocation made elsewhere (the CLI, another API process) is
+    honoured by this process at most ``ttl`` seconds later.  Failed
+    verifications are not cached: they always reach the database.
+    """
+
+    def __init__(self, clock=time.monotonic, max_entries: int = 10_000):
+        self._clock = clock
+        self._max = max_entries
+        self._lock = threading.Lock()
+        self._entries: dict[tuple[str, str], tuple[float, Caller]] = {}
+
+    @staticmethod
+    def _digest(token: str) -> str:
+        return hashlib.sha256(token.encode()).hexdigest()
+
+    def get(self, database_url: str, token: str) -> Caller | None:
+        key = (database_url, self._digest(token))
+        with self._lock:
+            entry = self._entries.get(key)
+            if entry is None:
+                return None
+            if entry[0] <= self._clock():
+                del self._entries[key]
+                return None
+            return entry[1]
+
+    def put(self, database_url: str, token: str, caller: Caller, ttl: float) -> None:
+        if ttl <= 0:
+            return
+        with self._lock:
+            if len(self._entries) >= self._max:  # many keys: start over (a miss is cheap)
+                self._entries.clear()
+            self._entries[(database_url, self._digest(token))] = (self._clock() + ttl, caller)
+
+    def forget(self, key_id: str) -> None:
+        with self._lock:
+            for key in [k for k, (_, c) in self._entries.items() if c.id == key_id]:
+                del self._entries[key]
+
+    def clear(self) -> None:
+        with self._lock:
+            self._entries.clear()
+
+
+#: The process's cache of verified keys (app.api.deps.get_caller).
+verified_keys = VerifiedKeyCache()
+
+
+def verify_caller(session: Session, token: str) -> Caller | None:
+    """:func:`verify_key`, as a detached :class:`Caller`."""
+    row = verify_key(session, token)
+    if row is None:
+        return None
+    return Caller(id=row.id, name=row.name, created_at=row.created_at)
+
+
 def list_keys(session: Session) -> list[ApiKey]:
     return list(session.scalars(select(ApiKey).order_by(ApiKey.created_at)))
 
@@ -96,4 +171,5 @@ def revoke_key(session: Session, key_id: str) -> ApiKey:
     if row.revoked_at is None:
         row.revoked_at = utcnow()
     session.flush()
+    verified_keys.forget(key_id)
     return row

@@ -13,7 +13,7 @@ from datetime import datetime
 from pydantic import ValidationError
 from sqlalchemy import and_, exists, or_, select, update
 from sqlalchemy.exc import IntegrityError
-from sqlalchemy.orm import Session, selectinload
+from sqlalchemy.orm import Session, joinedload, selectinload
 
 import simcore
 from app.api.problems import ProblemException, field_path, pydantic_errors
@@ -269,8 +269,12 @@ def dispatch_new_job(session: Session, dispatcher, job: Job) -> None:
 # --- read ------------------------------------------------------------------------
 
 
-def get_owned_job(session: Session, owner: ApiKey, job_id: uuid.UUID) -> Job:
-    job = session.get(Job, job_id)
+def get_owned_job(session: Session, owner: ApiKey, job_id: uuid.UUID,
+                  with_outputs: bool = False) -> Job:
+    """The caller's job, or a 404 problem.  ``with_outputs`` loads its outputs in
+    the same query (a join: one round trip for a job view, which reads them)."""
+    options = [joinedload(Job.outputs)] if with_outputs else None
+    job = session.get(Job, job_id, options=options)
     if job is None or job.owner_id != owner.id:
         raise ProblemException(404, "not-found", "Job not found", f"no job {job_id}")
     return job

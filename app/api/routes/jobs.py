@@ -9,9 +9,11 @@ from typing import Annotated
 
 from fastapi import APIRouter, Header, Query, Request, Response
 from pydantic import StringConstraints
+from starlette.concurrency import run_in_threadpool
 
 from app.api.etags import ETAG_HEADER, NOT_MODIFIED, json_with_etag
 from app.api.problems import ProblemException
+from app.db.session import session_factory
 from app.api.deps import BaseUrlDep, CallerDep, DispatcherDep, SessionDep, SettingsDep
 from app.schemas.jobs import JobCreate, JobList, JobOut, JobStatusName, PageLinks, ResultEnvelope
 from app.services import jobs as service
@@ -116,10 +118,18 @@ def list_jobs(
             "unchanged (cheap polling). For progress without polling see "
             "GET /v1/jobs/{job_id}/events.",
             responses={200: {"headers": ETAG_HEADER}, **NOT_MODIFIED})
-def get_job(job_id: uuid.UUID, request: Request, session: SessionDep, caller: CallerDep,
-            base_url: BaseUrlDep) -> JobOut:
-    job = service.get_owned_job(session, caller, job_id)
-    return json_with_etag(request, service.job_out(job, base_url, include_scenario=True))
+async def get_job(job_id: uuid.UUID, request: Request, caller: CallerDep,
+                  base_url: BaseUrlDep) -> JobOut:
+    # the most frequent request (polling): one thread-pool hop and one query
+    # (the job with its outputs), its session opened and closed in that hop
+    return await run_in_threadpool(_job_view, request, caller, job_id, base_url)
+
+
+def _job_view(request: Request, caller, job_id: uuid.UUID, base_url: str):
+    with session_factory(request.app.state.settings.database_url)() as session:
+        job = service.get_owned_job(session, caller, job_id, with_outputs=True)
+        out = service.job_out(job, base_url, include_scenario=True)
+    return json_with_etag(request, out)
 
 
 @router.post(
