@@ -199,6 +199,7 @@ def create_app(settings: Settings | None = None, dispatcher=None,
             if reconciler is not None:
                 reconciler.stop()
             dispatcher.shutdown()
+            gc.unfreeze()  # an app built again in this process (tests) frees this one
             from app.services.metrics import process_exited
 
             process_exited()

@@ -135,6 +135,10 @@ class Settings(BaseSettings):
                                    "pooled connection [s]; then 503.")
     db_connect_timeout: float = Field(3.0, gt=0, le=60, description="Database connection "
                                       "timeout [s] (PostgreSQL).")
+    db_ping_idle_seconds: float = Field(
+        1.0, ge=0, le=3600, description="PostgreSQL: a pooled connection idle for longer "
+        "than this is checked with a round trip before use [s]; one used more recently is "
+        "not (0 = check at every checkout).")
     db_statement_timeout: float = Field(
         30.0, ge=0, le=3600, description="PostgreSQL statement_timeout [s] (0 = none).")
     db_idle_in_transaction_timeout: float = Field(

@@ -11,6 +11,8 @@ end-to-end latency of small jobs.
    request (all threads) and wall time per request, after 20 warm-up
    requests.  ``--profile`` runs the route's thread-pool calls inline and
    prints a cProfile of them (slower; for finding where the time goes).
+   With ``--get``, the same for ``GET /v1/jobs/{id}`` of the last submitted
+   job (the polling request; the API key verified by the warm-up).
 
 1. Submissions: ``turnout-wear serve`` (uvicorn subprocess, executor
    disabled so only the API and database are measured) and N concurrent
@@ -169,8 +171,9 @@ def e2e_latency(server: Server, body: dict, runs: int, poll: float = 0.005):
     return latencies, overheads
 
 
-def server_time(n: int, kind: str, profile: bool) -> None:
-    """CPU and wall time per in-process submission on PostgreSQL."""
+def server_time(n: int, kind: str, profile: bool, get: bool = False) -> None:
+    """CPU and wall time per in-process submission on PostgreSQL (``get``: per
+    GET /v1/jobs/{id} of the last submitted job instead)."""
     import sqlalchemy as sa
 
     sys.path[:0] = [str(REPO), str(FAKE_KINDS)]
@@ -210,11 +213,14 @@ def server_time(n: int, kind: str, profile: bool) -> None:
         headers = [(b"host", b"bench"), (b"content-type", b"application/json"),
                    (b"x-api-key", key.encode()), (b"content-length", str(len(body)).encode())]
 
-        async def submit() -> int:
+        last = {"location": ""}
+
+        async def submit(get: bool = False) -> int:
+            path = last["location"] if get else "/v1/jobs"
             scope = {"type": "http", "asgi": {"version": "3.0"}, "http_version": "1.1",
-                     "method": "POST", "scheme": "http", "path": "/v1/jobs",
-                     "raw_path": b"/v1/jobs", "root_path": "", "query_string": b"",
-                     "headers": headers, "client": ("127.0.0.1", 1),
+                     "method": "GET" if get else "POST", "scheme": "http", "path": path,
+                     "raw_path": path.encode(), "root_path": "", "query_string": b"",
+                     "headers": headers[:3] if get else headers, "client": ("127.0.0.1", 1),
                      "server": ("bench", 80)}
             state = {"read": False, "status": 0}
             done = asyncio.Event()
@@ -229,6 +235,9 @@ def server_time(n: int, kind: str, profile: bool) -> None:
             async def send(message):
                 if message["type"] == "http.response.start":
                     state["status"] = message["status"]
+                    for name, value in message.get("headers", []):
+                        if name == b"location":
+                            last["location"] = "/v1/" + value.decode().split("/v1/", 1)[1]
 
             await app(scope, receive, send)
             done.set()
@@ -239,6 +248,9 @@ def server_time(n: int, kind: str, profile: bool) -> None:
                 for _ in range(20):
                     if (status := await submit()) != 202:
                         raise RuntimeError(f"warm-up submission answered {status}")
+                for _ in range(20 if get else 0):
+                    if (status := await submit(get)) != 200:
+                        raise RuntimeError(f"warm-up GET answered {status}")
                 prof = None
                 if profile:
                     import cProfile
@@ -248,7 +260,7 @@ def server_time(n: int, kind: str, profile: bool) -> None:
                 c0, w0 = time.process_time(), time.perf_counter()
                 statuses: dict[int, int] = {}
                 for _ in range(n):
-                    status = await submit()
+                    status = await submit(get)
                     statuses[status] = statuses.get(status, 0) + 1
                 c1, w1 = time.process_time(), time.perf_counter()
                 if prof is not None:
@@ -257,7 +269,8 @@ def server_time(n: int, kind: str, profile: bool) -> None:
 
         cpu, wall, statuses, prof = asyncio.run(run())
         load = os.getloadavg()
-        print(f"server time per submission ({kind}, n={n}, PostgreSQL, in process"
+        what = "GET /v1/jobs/{id}" if get else "submission"
+        print(f"server time per {what} ({kind}, n={n}, PostgreSQL, in process"
               f"{', profiled' if profile else ''}): CPU {cpu * 1e3:.2f} ms, wall "
               f"{wall * 1e3:.2f} ms; statuses {statuses}; load average {load[0]:.2f}")
         if prof is not None:
@@ -296,9 +309,11 @@ def main() -> None:
     parser.add_argument("--kind", default="contact_analysis",
                         help="kind of the --server-time submissions (its example scenario)")
     parser.add_argument("--profile", action="store_true", help="cProfile the --server-time run")
+    parser.add_argument("--get", action="store_true",
+                        help="--server-time measures GET /v1/jobs/{id} (polling) instead")
     args = parser.parse_args()
     if args.server_time:
-        server_time(args.server_time, args.kind, args.profile)
+        server_time(args.server_time, args.kind, args.profile, args.get)
         return
 
     body = job_body()

@@ -14,7 +14,8 @@ Then every HTTP request appends one JSON line with, in milliseconds:
   thread's CPU (their difference is time spent waiting: database, or runnable
   but not scheduled);
 * ``db_n``, ``db``: statements and their wall time; ``ping_n``, ``ping``:
-  ``pool_pre_ping`` round trips (not seen by the statement events);
+  connection-check round trips at pool checkout (``pool_pre_ping``, or
+  app.db.session's idle-connection ping; not seen by the statement events);
 * ``gc``: garbage-collector pauses of the process overlapping the request
   (``gc.callbacks``; a pause stops every thread holding the GIL);
 * ``loop_lag``: the largest lateness of a 5 ms event-loop ticker while the
@@ -116,6 +117,17 @@ def _install_hooks() -> None:
 
     event.listen(Engine, "before_cursor_execute", before)
     event.listen(Engine, "after_cursor_execute", after)
+
+    def pinged(seconds: float) -> None:  # app.db.session's idle-connection ping
+        rec = _current.get()
+        if rec is not None:
+            rec["ping_n"] += 1
+            rec["ping"] += seconds
+
+    from app.db import session as db_session
+
+    if hasattr(db_session, "ping_observer"):
+        db_session.ping_observer = pinged
     try:
         from sqlalchemy.dialects.postgresql.psycopg import PGDialect_psycopg
     except ImportError:  # pragma: no cover - psycopg not installed

@@ -34,6 +34,14 @@ class EngineOptions:
     ``statement_timeout`` and ``idle_in_transaction_session_timeout`` [s]
     (0 = none): a statement or a transaction left open by a stuck request
     cannot hold a connection or locks for long.
+
+    A pooled PostgreSQL connection is checked with a ``SELECT 1`` round trip
+    before it is handed out only when it has been idle for more than
+    ``ping_idle_seconds`` (0 = at every checkout, SQLAlchemy's
+    ``pool_pre_ping``): one that was in use moments ago is alive but for a
+    server restart within that window, which the first statement then detects
+    (a disconnect invalidates the whole pool; that request fails with the usual
+    503 and Retry-After).  On a busy API this saves one round trip per request.
     """
 
     pool_size: int = 10
@@ -42,6 +50,7 @@ class EngineOptions:
     connect_timeout: float = 3.0
     statement_timeout: float = 30.0
     idle_in_transaction_timeout: float = 60.0
+    ping_idle_seconds: float = 1.0
 
     @classmethod
     def from_settings(cls, settings) -> "EngineOptions":
@@ -49,7 +58,8 @@ class EngineOptions:
                    pool_timeout=settings.db_pool_timeout,
                    connect_timeout=settings.db_connect_timeout,
                    statement_timeout=settings.db_statement_timeout,
-                   idle_in_transaction_timeout=settings.db_idle_in_transaction_timeout)
+                   idle_in_transaction_timeout=settings.db_idle_in_transaction_timeout,
+                   ping_idle_seconds=settings.db_ping_idle_seconds)
 
 
 _lock = threading.Lock()
@@ -150,9 +160,55 @@ def make_engine(url: str, options: EngineOptions | None = None) -> Engine:
     connect_args = {}
     if parsed.get_backend_name() == "postgresql":
         connect_args = _postgres_connect_args(parsed, options)
-    return create_engine(url, pool_pre_ping=True, pool_size=options.pool_size,
-                         max_overflow=options.max_overflow, pool_timeout=options.pool_timeout,
-                         connect_args=connect_args)
+    engine = create_engine(url, pool_pre_ping=options.ping_idle_seconds <= 0,
+                           pool_size=options.pool_size, max_overflow=options.max_overflow,
+                           pool_timeout=options.pool_timeout, connect_args=connect_args)
+    if options.ping_idle_seconds > 0:
+        _ping_when_idle(engine, options.ping_idle_seconds)
+    return engine
+
+
+#: Called with the duration [s] of each idle-connection ping (app.api.timing).
+ping_observer = None
+
+
+def _ping_when_idle(engine: Engine, idle_seconds: float) -> None:
+    """Pessimistic disconnect handling for connections idle > ``idle_seconds``
+    (SQLAlchemy's documented checkout-event recipe: a DisconnectionError
+    makes the pool replace the connection and try again)."""
+    import time
+
+    from sqlalchemy import exc
+
+    @event.listens_for(engine, "connect")
+    def _connected(dbapi_connection, record):
+        record.info["tw_idle_since"] = time.monotonic()
+
+    @event.listens_for(engine, "checkin")
+    def _checked_in(dbapi_connection, record):
+        if record is not None:
+            record.info["tw_idle_since"] = time.monotonic()
+
+    @event.listens_for(engine, "checkout")
+    def _checked_out(dbapi_connection, record, proxy):
+        since = record.info.get("tw_idle_since")
+        if since is not None and time.monotonic() - since <= idle_seconds:
+            return
+        started = time.perf_counter()
+        cursor = dbapi_connection.cursor()
+        try:
+            cursor.execute("SELECT 1")
+            if ping_observer is not None:
+                ping_observer(time.perf_counter() - started)
+        except Exception as error:
+            if engine.dialect.is_disconnect(error, dbapi_connection, cursor):
+                raise exc.DisconnectionError() from error
+            raise
+        finally:
+            try:
+                cursor.close()
+            except Exception:  # noqa: BLE001 - a dead connection's cursor
+                pass
 
 
 def get_engine(url: str) -> Engine:

@@ -93,3 +93,58 @@ def test_parse_key():
     assert auth.parse_key("tw_0123456789ab_secret") == ("0123456789ab", "secret")
     for bad in ("", "tw_", "tw_short_x", "xx_0123456789ab_s", "tw_0123456789ab_"):
         assert auth.parse_key(bad) is None
+
+
+def _revoke_behind_the_api(settings, token: str) -> None:
+    """Revoke as another process would (the CLI, a second API process): in the
+    database only, without this process's revoke_key."""
+    from sqlalchemy import update
+
+    from app.db.types import utcnow
+
+    with session_scope(settings.database_url) as session:
+        session.execute(update(ApiKey).where(ApiKey.id == auth.parse_key(token)[0])
+                        .values(revoked_at=utcnow()))
+
+
+def test_key_revoked_elsewhere_is_refused_once_its_cache_entry_expires(sqlite_api,
+                                                                      monkeypatch):
+    now = [1000.0]
+    monkeypatch.setattr(auth, "verified_keys", auth.VerifiedKeyCache(clock=lambda: now[0]))
+    import app.api.deps as deps
+
+    monkeypatch.setattr(deps, "verified_keys", auth.verified_keys)
+    ttl = sqlite_api.settings.api_key_cache_seconds
+    assert ttl > 0
+    key = sqlite_api.new_key("revoked-elsewhere")
+    assert sqlite_api.get("/v1/jobs", key=key).status_code == 200
+    _revoke_behind_the_api(sqlite_api.settings, key)
+    now[0] += ttl * 0.5  # within the stated bound the cached verification may still serve
+    assert sqlite_api.get("/v1/jobs", key=key).status_code == 200
+    now[0] += ttl * 0.5 + 1e-3  # past it: the database is asked again
+    assert sqlite_api.get("/v1/jobs", key=key).status_code == 401
+    # and a refusal is not cached: every later request is checked again
+    assert sqlite_api.get("/v1/jobs", key=key).status_code == 401
+
+
+def test_no_key_cache_means_revocation_elsewhere_acts_at_once(sqlite_settings):
+    from fastapi.testclient import TestClient
+
+    from app.main import create_app
+    from app.services.dispatch import NullDispatcher
+    from tw_fixtures import create_key
+
+    settings = sqlite_settings.model_copy(update={"api_key_cache_seconds": 0.0})
+    app = create_app(settings, dispatcher=NullDispatcher(), run_reconciler=False)
+    key = create_key(settings, "uncached")
+    with TestClient(app) as client:
+        assert client.get("/v1/jobs", headers={"X-API-Key": key}).status_code == 200
+        _revoke_behind_the_api(settings, key)
+        assert client.get("/v1/jobs", headers={"X-API-Key": key}).status_code == 401
+
+
+def test_a_cached_key_does_not_admit_a_wrong_secret(sqlite_api):
+    assert sqlite_api.get("/v1/jobs").status_code == 200  # cached now
+    key_id, secret = auth.parse_key(sqlite_api.key)
+    wrong = f"tw_{key_id}_{secret[:-1]}{'A' if secret[-1] != 'A' else 'B'}"
+    assert sqlite_api.get("/v1/jobs", key=wrong).status_code == 401

@@ -64,3 +64,39 @@ def test_transient_errors_are_retried_simcore_errors_are_not(monkeypatch):
     monkeypatch.setattr("worker.job_runner.run_job", bug)
     with pytest.raises(KeyError):
         celery_app.run_job.run(str(uuid.uuid4()))
+
+
+def _autogroup_file(tmp_path, nice: int):
+    path = tmp_path / "autogroup"
+    path.write_text(f"/autogroup-42 nice {nice}\n")
+    return path
+
+
+def test_autogroup_niceness_is_set_only_in_the_workers_own_session(tmp_path, monkeypatch):
+    import os
+
+    from worker import celery_app
+
+    path = _autogroup_file(tmp_path, 0)
+    monkeypatch.setattr(os, "getsid", lambda pid: 4242)
+    monkeypatch.setattr(os, "getppid", lambda: 4242)  # the session leader: the Celery main
+    assert celery_app.lower_autogroup_priority(10, str(path)) is True
+    assert path.read_text().strip() == "10"
+    # a worker started from a shell shares the shell's session: left alone
+    path = _autogroup_file(tmp_path, 0)
+    monkeypatch.setattr(os, "getppid", lambda: 1)
+    assert celery_app.lower_autogroup_priority(10, str(path)) is False
+    assert path.read_text().strip().endswith("nice 0")
+
+
+def test_autogroup_niceness_is_never_lowered(tmp_path, monkeypatch):
+    import os
+
+    from worker import celery_app
+
+    path = _autogroup_file(tmp_path, 15)
+    monkeypatch.setattr(os, "getsid", lambda pid: os.getpid())
+    assert celery_app.lower_autogroup_priority(10, str(path)) is True
+    assert path.read_text().strip().endswith("nice 15")
+    assert celery_app.lower_autogroup_priority(0, str(path)) is False
+    assert celery_app.lower_autogroup_priority(10, str(tmp_path / "missing")) is False
