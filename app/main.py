@@ -178,7 +178,18 @@ def create_app(settings: Settings | None = None, dispatcher=None,
 
         from app.api.routes import system as system_routes
 
-        threading.Thread(target=system_routes.warm_checks, name="warm-readiness",
+        import gc
+
+        serving = threading.Event()
+        serving.set()
+
+        def warm_then_freeze():
+            system_routes.warm_checks()
+            if serving.is_set():  # not after shutdown's unfreeze (short-lived test apps)
+                gc.collect()
+                gc.freeze()  # again: what it imported lives as long as the process too
+
+        threading.Thread(target=warm_then_freeze, name="warm-readiness",
                          daemon=True).start()
         reconciler = None
         if run_reconciler:
@@ -189,8 +200,6 @@ def create_app(settings: Settings | None = None, dispatcher=None,
         # process: move it out of the collector's generations, so that a full
         # collection no longer traverses it while a request waits (CPython's
         # gc.freeze; objects created later are collected as before)
-        import gc
-
         gc.collect()
         gc.freeze()
         try:
@@ -199,6 +208,7 @@ def create_app(settings: Settings | None = None, dispatcher=None,
             if reconciler is not None:
                 reconciler.stop()
             dispatcher.shutdown()
+            serving.clear()
             gc.unfreeze()  # an app built again in this process (tests) frees this one
             from app.services.metrics import process_exited
 

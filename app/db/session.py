@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import sqlite3
 import threading
+import time
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -170,29 +171,29 @@ def make_engine(url: str, options: EngineOptions | None = None) -> Engine:
 
 #: Called with the duration [s] of each idle-connection ping (app.api.timing).
 ping_observer = None
+#: The clock of the idle-connection check (tests replace it).
+_clock = time.monotonic
 
 
 def _ping_when_idle(engine: Engine, idle_seconds: float) -> None:
     """Pessimistic disconnect handling for connections idle > ``idle_seconds``
     (SQLAlchemy's documented checkout-event recipe: a DisconnectionError
     makes the pool replace the connection and try again)."""
-    import time
-
     from sqlalchemy import exc
 
     @event.listens_for(engine, "connect")
     def _connected(dbapi_connection, record):
-        record.info["tw_idle_since"] = time.monotonic()
+        record.info["tw_idle_since"] = _clock()
 
     @event.listens_for(engine, "checkin")
     def _checked_in(dbapi_connection, record):
         if record is not None:
-            record.info["tw_idle_since"] = time.monotonic()
+            record.info["tw_idle_since"] = _clock()
 
     @event.listens_for(engine, "checkout")
     def _checked_out(dbapi_connection, record, proxy):
         since = record.info.get("tw_idle_since")
-        if since is not None and time.monotonic() - since <= idle_seconds:
+        if since is not None and _clock() - since <= idle_seconds:
             return
         started = time.perf_counter()
         cursor = dbapi_connection.cursor()

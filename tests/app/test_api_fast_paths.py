@@ -15,7 +15,8 @@ def statements(url: str):
     seen: list[str] = []
 
     def record(conn, cursor, statement, parameters, context, executemany):
-        seen.append(statement)
+        if statement != "BEGIN IMMEDIATE":  # SQLite's write lock (app.db.session), no query
+            seen.append(statement)
 
     engine = get_engine(url)
     event.listen(engine, "before_cursor_execute", record)

@@ -80,3 +80,40 @@ def test_session_scope_rolls_back_on_error(sqlite_url):
             raise RuntimeError("boom")
     with session_scope(sqlite_url) as session:
         assert session.get(ApiKey, "k1") is None
+
+
+def test_postgres_checks_only_idle_connections_and_replaces_dead_ones(pg_url, monkeypatch):
+    """db_ping_idle_seconds: a connection idle longer than that is pinged at
+    checkout, and one the server ended meanwhile is replaced without an error;
+    one used moments ago is handed out without a round trip."""
+    from app.db import session as db_session
+    from app.db.session import EngineOptions
+
+    pings: list[float] = []
+    now = [1000.0]
+    monkeypatch.setattr(db_session, "ping_observer", pings.append)
+    monkeypatch.setattr(db_session, "_clock", lambda: now[0])
+    engine = make_engine(pg_url, EngineOptions(pool_size=1, max_overflow=0,
+                                               ping_idle_seconds=5.0))
+    try:
+        with engine.connect() as conn:
+            pid = conn.exec_driver_sql("SELECT pg_backend_pid()").scalar()
+        now[0] += 1.0  # used a second ago: no ping
+        with engine.connect() as conn:
+            assert conn.exec_driver_sql("SELECT pg_backend_pid()").scalar() == pid
+        assert pings == []
+        now[0] += 10.0  # idle past the threshold: pinged (alive, kept)
+        with engine.connect() as conn:
+            assert conn.exec_driver_sql("SELECT pg_backend_pid()").scalar() == pid
+        assert len(pings) == 1
+        other = sa.create_engine(pg_url, poolclass=sa.pool.NullPool)
+        with other.connect() as admin:
+            assert admin.exec_driver_sql(f"SELECT pg_terminate_backend({pid})").scalar()
+        other.dispose()
+        now[0] += 10.0  # idle again, and dead: the ping fails, the pool reconnects
+        with engine.connect() as conn:
+            new_pid = conn.exec_driver_sql("SELECT pg_backend_pid()").scalar()
+        assert new_pid != pid
+        assert len(pings) == 1  # a failed ping is not counted; the new one is fresh
+    finally:
+        engine.dispose()
