@@ -186,8 +186,11 @@ def create_app(settings: Settings | None = None, dispatcher=None,
         def warm_then_freeze():
             system_routes.warm_checks()
             if serving.is_set():  # not after shutdown's unfreeze (short-lived test apps)
-                gc.collect()
-                gc.freeze()  # again: what it imported lives as long as the process too
+                # again: what it imported lives as long as the process too.  No
+                # gc.collect() here: a full collection of this heap holds the GIL
+                # for long enough (under load) to stall the executor's bookkeeping
+                # (a 0.8 s hard-limit test failed with it)
+                gc.freeze()
 
         threading.Thread(target=warm_then_freeze, name="warm-readiness",
                          daemon=True).start()
