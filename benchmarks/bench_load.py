@@ -211,9 +211,6 @@ def main(argv=None) -> int:
     parser.add_argument("--worker-autogroup", choices=("on", "off"), default=None,
                         help="TW_WORKER_AUTOGROUP_NICE of the busy workers (default: the "
                              "setting's default)")
-    parser.add_argument("--api-workers", type=int, default=None,
-                        help="uvicorn processes of the API (TW_API_PROCESSES; default: the "
-                             "setting's default)")
     parser.add_argument("--timing", action="store_true",
                         help="record where each request's time goes (TW_REQUEST_TIMING_FILE, "
                              "app.api.timing) and print the breakdown per phase: median "
@@ -237,8 +234,6 @@ def main(argv=None) -> int:
                           warmup_kernels=False)
         if args.worker_autogroup is not None:
             env["TW_WORKER_AUTOGROUP_NICE"] = "true" if args.worker_autogroup == "on" else "false"
-        if args.api_workers is not None:
-            env["TW_API_PROCESSES"] = str(args.api_workers)
         if args.timing:
             env["TW_REQUEST_TIMING_FILE"] = str(timing_file)
         env["PYTHONPATH"] = os.pathsep.join([str(tree), str(REPO / "tests" / "worker")])
