@@ -178,19 +178,41 @@ def create_app(settings: Settings | None = None, dispatcher=None,
 
         from app.api.routes import system as system_routes
 
-        threading.Thread(target=system_routes.warm_checks, name="warm-readiness",
+        import gc
+
+        serving = threading.Event()
+        serving.set()
+
+        def warm_then_freeze():
+            system_routes.warm_checks()
+            if serving.is_set():  # not after shutdown's unfreeze (short-lived test apps)
+                # again: what it imported lives as long as the process too.  No
+                # gc.collect() here: a full collection of this heap holds the GIL
+                # for long enough (under load) to stall the executor's bookkeeping
+                # (a 0.8 s hard-limit test failed with it)
+                gc.freeze()
+
+        threading.Thread(target=warm_then_freeze, name="warm-readiness",
                          daemon=True).start()
         reconciler = None
         if run_reconciler:
             reconciler = ReconcilerThread(settings, dispatcher)
             reconciler.start()
         app.state.reconciler = reconciler
+        # what start-up built (modules, the app, its schemas) lives as long as the
+        # process: move it out of the collector's generations, so that a full
+        # collection no longer traverses it while a request waits (CPython's
+        # gc.freeze; objects created later are collected as before)
+        gc.collect()
+        gc.freeze()
         try:
             yield
         finally:
             if reconciler is not None:
                 reconciler.stop()
             dispatcher.shutdown()
+            serving.clear()
+            gc.unfreeze()  # an app built again in this process (tests) frees this one
             from app.services.metrics import process_exited
 
             process_exited()
@@ -227,6 +249,10 @@ def create_app(settings: Settings | None = None, dispatcher=None,
     from starlette.middleware.gzip import GZipMiddleware
 
     app.add_middleware(GZipMiddleware, minimum_size=settings.gzip_min_bytes)
+    if settings.request_timing_file:
+        from app.api.timing import Entered
+
+        app.add_middleware(Entered)
     app.add_middleware(RequestGuard, max_concurrent=settings.max_concurrent_requests,
                        queue_timeout=settings.request_queue_timeout,
                        request_timeout=settings.request_timeout,
@@ -247,6 +273,10 @@ def create_app(settings: Settings | None = None, dispatcher=None,
                             "X-Request-ID", "Content-Disposition"],
             max_age=600)
     app.add_middleware(RequestContext)
+    if settings.request_timing_file:  # diagnosis only: where a request's time goes
+        from app.api.timing import RequestTiming
+
+        app.add_middleware(RequestTiming, path=settings.request_timing_file)
     app.openapi = _custom_openapi(app, settings)
     return app
 
