@@ -894,7 +894,8 @@ def _evaluate(case: TurnoutPassCase, setup: _Setup, rec, t_run: float, *, report
     quality = qc.quality_block(rec, ctx, p0=wear.patches["p0"], loaded=wear.patches["loaded"],
                                table_y=table_y, wheelset_mass=system.mass[system.ws_body],
                                time_step=dt, options=case.quality.options(),
-                               lowpass_hz=FORCE_LOWPASS_HZ)
+                               lowpass_hz=FORCE_LOWPASS_HZ,
+                               nonhertz=nonhertz_pressure(rec, setup, E=2.1e11, nu=ctx.nu))
     for item in [*quality["flags"], *quality["checks"].values()]:
         where = item.get("where")
         if isinstance(where, dict) and where.get("s_m") is not None:
@@ -964,6 +965,49 @@ def _evaluate(case: TurnoutPassCase, setup: _Setup, rec, t_run: float, *, report
                                                                rails=rails))
     return AnalysisResult(summary=summary, traces=traces, figures=figs,
                           metrics=_metrics(summary))
+
+
+def nonhertz_pressure(rec, setup: _Setup, *, E: float, nu: float):
+    """``(i, w, side, k) -> dict``: the Kik-Piotrowski peak pressure of patch ``k`` of
+    wheel ``(w, side)`` at sample ``i`` of ``rec``, at its recorded normal force, on the
+    route's cross-section at the wheelset's position
+    (:func:`simcore.contact.pressure_check.kp_pressure_at_load`); for the quality
+    check, which calls it only for the patches whose Hertz ``p0`` is over the limit."""
+    from functools import lru_cache
+
+    from simcore.contact.geometry import side_geometry
+    from simcore.contact.pressure_check import kp_pressure_at_load
+    from simcore.dynamics.patch_record import PR_N, PR_PART, PR_YW
+    from simcore.errors import SimcoreError
+
+    system, route = setup.system, setup.route
+    y_rel = qc.table_lateral_positions(np.asarray(rec.ws, float))       # (n, NW, 2)
+    s_w = np.asarray(rec.ws, float)[..., 5]
+
+    @lru_cache(maxsize=64)
+    def section(s_mm: int, t: int):
+        # positions to 1 mm: the rails change over centimetres even at a nose tip
+        track = route.section(s_mm * 1e-3)
+        ws = system.wheelsets[t]
+        return track, ws, (side_geometry(ws, track, "left"), side_geometry(ws, track, "right"))
+
+    def evaluate(i: int, w: int, sd: int, k: int) -> dict:
+        t = int(system.ws_table[w])
+        row = rec.patch[i, w, sd, k]
+        ip = int(round(row[PR_PART])) - 1
+        names = setup.tables[t].part_names[sd]
+        if not 0 <= ip < len(names):
+            return {"p_max": None, "reason": "no rail part recorded"}
+        try:
+            track, ws, geo = section(int(round(s_w[i, w] * 1e3)), t)
+            return kp_pressure_at_load(ws, track, ("left", "right")[sd],
+                                       float(y_rel[i, w, sd]), float(row[PR_N]),
+                                       float(row[PR_YW]), names[ip], E=E, nu=nu,
+                                       geometry=geo)
+        except (SimcoreError, ValueError) as exc:  # the flag then keeps its Hertz value
+            return {"p_max": None, "reason": f"{type(exc).__name__}: {exc}"}
+
+    return evaluate
 
 
 def turnout_coordinates(route) -> dict:

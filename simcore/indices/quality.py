@@ -20,8 +20,13 @@ Checks and their default limits (:class:`QualityOptions`)
     counted at every time step where the record has them (:func:`wheel_lift`).
     value: the longest lift distance of one wheel [m]; limit 0 m.
 ``contact_pressure``
-    Hertz peak pressure ``p0`` of any loaded patch above ``max_pressure``,
-    default 3 GPa.  Elastic shakedown of a half-space in free rolling point
+    Peak pressure of any loaded patch above ``max_pressure``, default 3 GPa:
+    the Hertz ``p0``, and where that is above the limit and the caller
+    gives a non-Hertzian re-evaluation (``quality_block(nonhertz=...)``,
+    the turnout pass does), the Kik-Piotrowski pressure of that patch at its
+    normal force ([PiotrowskiKik2008], :mod:`simcore.contact.pressure_check`):
+    Hertz overstates a patch that spans a change of curvature.  Both numbers
+    are in the check's detail.  Elastic shakedown of a half-space in free rolling point
     contact holds up to ``p0 = 4 k`` (Johnson 1989, "The strength of surfaces
     in rolling contact", Proc. IMechE C 203; Johnson 1985, *Contact
     Mechanics*), with ``k`` the shear yield stress.  Strain hardening of a
@@ -90,6 +95,9 @@ MAX_JUMP_FACTOR = 1.5
 TABLE_EDGE_MARGIN = 1.0e-3
 #: Default fewest time steps per period of the contact oscillation [-].
 MIN_STEPS_PER_CONTACT_PERIOD = 10.0
+#: Most Hertz-flagged patch-samples solved again non-Hertzian per pass (cost bound:
+#: a few ms each; the worst first, the rest keep their Hertz value).
+MAX_REEVALUATIONS = 1000
 
 
 @dataclass(frozen=True)
@@ -188,19 +196,86 @@ def wheel_lift(wheel, s_w, ds: float) -> dict:
                   lifted_distance_m_total=float(frac.sum()) * ds)
 
 
-def contact_pressure(p0, loaded, s_w, limit: float) -> dict:
-    """Hertz peak pressures above ``limit`` [Pa] (``p0``, ``loaded``: (n, NW, 2, K))."""
+def contact_pressure(p0, loaded, s_w, limit: float, nonhertz=None,
+                     max_reevaluations: int | None = None) -> dict:
+    """Peak pressures above ``limit`` [Pa] (``p0``, ``loaded``: (n, NW, 2, K)).
+
+    Without ``nonhertz`` the Hertz ``p0`` is judged.  With it, every
+    patch-sample whose Hertz ``p0`` is above ``limit`` (worst first, at most
+    ``max_reevaluations``, default :data:`MAX_REEVALUATIONS`) is solved again
+    by ``nonhertz(i, w, side, k) -> dict`` (``p_max`` [Pa] or None, and a
+    ``reason``; :func:`simcore.contact.pressure_check.kp_pressure_at_load`),
+    and the check flags the patches whose non-Hertzian pressure is above
+    ``limit``.  A patch that could not be solved again (no ``p_max``, or
+    beyond the cap) keeps its Hertz value and counts as flagged: only a
+    pressure actually recomputed can clear a flag.  Only the Hertz-flagged
+    patches are solved, so the cost stays small on a clean run.
+    """
     p = np.where(loaded, p0, 0.0)
-    count = int(np.sum(p > limit))
-    where, pmax = None, 0.0
-    if p.size and p.max() > 0:
+    hertz_over = p > limit
+    count_hertz = int(np.sum(hertz_over))
+    hertz_max = float(p.max()) if p.size else 0.0
+    hertz_where = None
+    if p.size and hertz_max > 0:
         i, w, sd, _ = _argmax_nd(p)
-        pmax = float(p[i, w, sd].max())
-        where = _where(s_w, i, w, sd)
-    msg = (f"contact pressure: p0 up to {pmax / 1e9:.3g} GPa (limit {limit / 1e9:.3g} GPa) "
-           f"in {count} patch-samples, worst on {where['wheel']} at s = {where['s_m']:.2f} m"
-           if count else f"contact pressure at most {pmax / 1e9:.3g} GPa")
-    return _check("contact_pressure", pmax, limit, "Pa", count, where, count > 0, msg)
+        hertz_where = _where(s_w, i, w, sd)
+    if nonhertz is None or count_hertz == 0:
+        where, pmax, count = hertz_where, hertz_max, count_hertz
+        msg = (f"contact pressure: p0 up to {pmax / 1e9:.3g} GPa (limit {limit / 1e9:.3g} GPa) "
+               f"in {count} patch-samples, worst on {where['wheel']} at s = {where['s_m']:.2f} m"
+               if count else f"contact pressure at most {pmax / 1e9:.3g} GPa")
+        return _check("contact_pressure", pmax, limit, "Pa", count, where, count > 0, msg,
+                      model="hertz", hertz_p0_max=_jf(hertz_max), hertz_count=count_hertz)
+    cap = MAX_REEVALUATIONS if max_reevaluations is None else int(max_reevaluations)
+    idx = np.argwhere(hertz_over)
+    idx = idx[np.argsort(-p[hertz_over], kind="stable")]
+    judged = np.zeros(len(idx))          # pressure the flag is judged on [Pa]
+    kp_vals = np.full(len(idx), np.nan)  # non-Hertzian pressure where solved [Pa]
+    reasons: dict[str, int] = {}
+    for r, (i, w, sd, k) in enumerate(idx):
+        hz = float(p[i, w, sd, k])
+        judged[r] = hz
+        if r >= cap:
+            reasons["beyond the re-evaluation cap"] = reasons.get(
+                "beyond the re-evaluation cap", 0) + 1
+            continue
+        res = nonhertz(int(i), int(w), int(sd), int(k))
+        if res.get("p_max") is None:
+            why = str(res.get("reason") or "not solved")
+            reasons[why] = reasons.get(why, 0) + 1
+            continue
+        kp_vals[r] = judged[r] = float(res["p_max"])
+    over = judged > limit
+    count = int(over.sum())
+    solved = np.isfinite(kp_vals)
+    worst = int(np.argmax(judged))
+    i, w, sd, k = (int(v) for v in idx[worst])
+    where = _where(s_w, i, w, sd) if count else None
+    pmax = float(judged[worst]) if count else float(np.nanmax(np.where(solved, kp_vals, 0.0)))
+    detail = {
+        "model": "kik_piotrowski",
+        "hertz_p0_max": _jf(hertz_max), "hertz_count": count_hertz,
+        "reevaluated": int(solved.sum()), "not_reevaluated": int((~solved).sum()),
+        "not_reevaluated_reasons": reasons,
+        "kp_p_max": _jf(np.nanmax(kp_vals)) if solved.any() else None,
+        "worst": {"hertz_p0": _jf(p[i, w, sd, k]),
+                  "kp_p": _jf(kp_vals[worst]) if solved[worst] else None,
+                  **_where(s_w, i, w, sd)},
+    }
+    kept = int((over & ~solved).sum())
+    if count:
+        kp_txt = (f"Kik-Piotrowski {kp_vals[worst] / 1e9:.3g} GPa, Hertz p0 "
+                  f"{p[i, w, sd, k] / 1e9:.3g} GPa" if solved[worst] else
+                  f"Hertz p0 {p[i, w, sd, k] / 1e9:.3g} GPa, not re-evaluated")
+        msg = (f"contact pressure: up to {pmax / 1e9:.3g} GPa ({kp_txt}; limit "
+               f"{limit / 1e9:.3g} GPa) in {count} of {count_hertz} patch-samples above the "
+               f"limit by Hertz ({kept} of them not re-evaluated), worst on "
+               f"{where['wheel']} at s = {where['s_m']:.2f} m")
+    else:
+        msg = (f"contact pressure: Hertz p0 up to {hertz_max / 1e9:.3g} GPa in {count_hertz} "
+               f"patch-samples, but the Kik-Piotrowski pressure of every one is at most "
+               f"{pmax / 1e9:.3g} GPa (limit {limit / 1e9:.3g} GPa)")
+    return _check("contact_pressure", pmax, limit, "Pa", count, where, count > 0, msg, **detail)
 
 
 def force_factor(values, q_static, s_w, factor: float, name: str, what: str) -> dict:
@@ -319,7 +394,7 @@ def step_size(patch, wheelset_mass, dt: float, s_w, min_steps: float,
 
 def quality_block(record, ctx: PassContext, *, p0, loaded, table_y, wheelset_mass,
                   time_step: float, options: QualityOptions | None = None,
-                  lowpass_hz: float = FORCE_LOWPASS_HZ) -> dict:
+                  lowpass_hz: float = FORCE_LOWPASS_HZ, nonhertz=None) -> dict:
     """The quality block of one pass (module docstring).
 
     Parameters
@@ -339,6 +414,9 @@ def quality_block(record, ctx: PassContext, *, p0, loaded, table_y, wheelset_mas
     options : QualityOptions, optional
     lowpass_hz : float [Hz]
         EN 14363 force low-pass, reported in ``checks.force_filter``.
+    nonhertz : callable(i, w, side, k) -> dict, optional
+        Non-Hertzian re-evaluation of a Hertz-flagged patch (see
+        :func:`contact_pressure`); without it the Hertz ``p0`` is judged.
 
     Returns
     -------
@@ -364,7 +442,7 @@ def quality_block(record, ctx: PassContext, *, p0, loaded, table_y, wheelset_mas
     checks = [
         wheel_lift(wheel, s_w, ctx.ds),
         contact_pressure(np.asarray(p0, float), np.asarray(loaded, bool), s_w,
-                         opt.max_pressure),
+                         opt.max_pressure, nonhertz),
         force_factor(wheel[..., 1], q0, s_w, opt.max_force_factor, "vertical_force",
                      "vertical force Q"),
         force_factor(wheel[..., 0], q0, s_w, opt.max_force_factor, "lateral_force",

@@ -214,3 +214,54 @@ def test_quality_error_lists_the_flags_and_options_are_checked():
         bad = SimpleNamespace(wheel=rec.wheel[:, :1], ws=rec.ws, patch=rec.patch)
         quality_block(bad, ctx, p0=p0, loaded=p0 > 0, table_y=[-HALF, HALF],
                       wheelset_mass=[M_WS] * 2, time_step=DT)
+
+
+def _nonhertz_block(rec, ctx, p0, fn, **kw):
+    sync_patches(rec)
+    return quality_block(rec, ctx, p0=p0, loaded=rec.patch[..., PR_N] > 0,
+                         table_y=[-HALF, HALF], wheelset_mass=[M_WS] * ctx.n_wheelsets,
+                         time_step=DT, nonhertz=fn, **kw)
+
+
+def test_pressure_flag_is_judged_on_the_non_hertzian_pressure_of_hertz_flagged_patches():
+    rec, ctx, p0 = make()
+    p0[200, 0, 0, 0] = 4.0e9      # a Hertz artefact: non-Hertzian 2.5 GPa
+    p0[250, 1, 1, 0] = 3.5e9      # real: non-Hertzian 3.3 GPa
+    kp = {(200, 0, 0, 0): 2.5e9, (250, 1, 1, 0): 3.3e9}
+    calls = []
+
+    def fn(i, w, sd, k):
+        calls.append((i, w, sd, k))
+        return {"p_max": kp[(i, w, sd, k)], "reason": None}
+
+    c = _nonhertz_block(rec, ctx, p0, fn)["checks"]["contact_pressure"]
+    assert sorted(calls) == sorted(kp)           # only the Hertz-flagged patches are solved
+    assert c["exceeded"] and c["count"] == 1 and c["hertz_count"] == 2
+    assert c["value"] == pytest.approx(3.3e9)
+    assert c["hertz_p0_max"] == pytest.approx(4.0e9)
+    assert c["worst"]["hertz_p0"] == pytest.approx(3.5e9)
+    assert c["worst"]["kp_p"] == pytest.approx(3.3e9)
+    assert c["where"]["wheel"] == "ws2.right"
+    # both below the limit once solved again: no flag, the Hertz numbers kept as detail
+    kp[(250, 1, 1, 0)] = 2.9e9
+    c = _nonhertz_block(rec, ctx, p0, fn)["checks"]["contact_pressure"]
+    assert not c["exceeded"] and c["hertz_count"] == 2 and c["reevaluated"] == 2
+    assert c["value"] == pytest.approx(2.9e9)
+
+
+def test_a_patch_that_cannot_be_solved_again_keeps_its_hertz_flag():
+    rec, ctx, p0 = make()
+    p0[200, 0, 0, 0] = 4.0e9
+    c = _nonhertz_block(rec, ctx, p0, lambda *a: {"p_max": None, "reason": "no candidate"})
+    c = c["checks"]["contact_pressure"]
+    assert c["exceeded"] and c["value"] == pytest.approx(4.0e9)
+    assert c["not_reevaluated"] == 1 and c["not_reevaluated_reasons"] == {"no candidate": 1}
+
+
+def test_a_clean_pass_calls_no_non_hertzian_solution():
+    rec, ctx, p0 = make()
+
+    def fn(*a):
+        raise AssertionError("called on a clean pass")
+
+    assert not _nonhertz_block(rec, ctx, p0, fn)["checks"]["contact_pressure"]["exceeded"]
