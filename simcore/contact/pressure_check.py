@@ -43,7 +43,9 @@ _APPROACH_MAX = 5.0e-3
 #: Relative tolerance on the normal force (pressure error about a third of it)
 #: and most iterations of the approach.
 _REL_TOL = 1.0e-4
-_MAX_ITER = 30
+_MAX_ITER = 60
+#: Half-width [m] of the band of wheel circles around the seed given to the method.
+PROFILE_WINDOW = 0.025
 
 
 def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel: float,
@@ -77,7 +79,8 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
         candidate from the patch), ``reason`` (why there is no value, or None).
     """
     from simcore.contact.geometry import side_geometry, side_params, solve_rigid
-    from simcore.contact.non_hertz import area_matched_epsilon, gap_profile, kik_piotrowski
+    from simcore.contact.non_hertz import (GapProfile, area_matched_epsilon, gap_profile,
+                                           kik_piotrowski)
 
     none = {"p_max": None, "a": None, "b": None, "N": None, "d_S": None}
     if not (math.isfinite(N) and N > 0 and math.isfinite(y) and math.isfinite(y_wheel)):
@@ -105,8 +108,15 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
                 "reason": f"the rigid contact on {part_name} is {d[k] * 1e3:.1f} mm away on "
                           "the wheel"}
     ys, ph, ps = side_params(side, rig.y, rig.roll, rig.yaw)
-    prof = gap_profile(sg.circles, sg.parts[int(c.part[0, k])], ys, rig.zc, ph, ps)
-    seed = np.array([[int(c.circle[0, k])]])
+    # only the circles within PROFILE_WINDOW of the seed: a patch is at most about
+    # 20 mm wide, and the method's cost grows with the circles it is given
+    j_seed = int(c.circle[0, k])
+    circles = sg.circles
+    cols = np.flatnonzero(np.abs(circles.S - circles.S[j_seed]) <= PROFILE_WINDOW)
+    full = gap_profile(circles, sg.parts[int(c.part[0, k])], ys, rig.zc, ph, ps)
+    prof = GapProfile(*(getattr(full, f)[..., cols] for f in ("S", "gap", "X", "Y", "Z",
+                                                                "slope", "A")))
+    seed = np.array([[int(np.searchsorted(cols, j_seed))]])
     g0 = float(prof.gap[0, seed[0, 0]])
     eps = area_matched_epsilon(0.5 * c.k_wheel_long[0, k],
                                0.5 * (c.k_wheel_lat[0, k] + c.k_rail_lat[0, k]), E, nu)
@@ -114,22 +124,32 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
     def solve(D):
         return kik_piotrowski(prof, seed, np.array([g0 + D]), E, nu, eps=np.array([[eps]]))
 
-    # N grows about as approach^1.5 (exactly so for a Hertzian gap): the
-    # fixed-point step D <- D (N / N(D))^(2/3) converges in a few iterations
+    # N grows about as approach^1.5 (exactly so for a Hertzian gap): the step
+    # D <- D (N / N(D))^(2/3) converges in a few iterations; it is kept inside the
+    # bracket found so far (geometric bisection otherwise), so it always converges
+    lo, hi = 0.0, math.inf
     D = 1.0e-4
     r = None
     for _ in range(_MAX_ITER):
         r = solve(D)
         n_d = float(r.N[0, 0])
-        if n_d <= 0.0:
-            D *= 10.0
-            if D > _APPROACH_MAX:
-                return {**none, "reason": "no patch at any approach up to 5 mm"}
-            continue
-        ratio = N / n_d
-        if abs(ratio - 1.0) < _REL_TOL:
+        if n_d > 0.0 and abs(N / n_d - 1.0) < _REL_TOL:
             break
-        D = min(D * ratio ** (2.0 / 3.0), _APPROACH_MAX)
+        if n_d < N:
+            lo = D
+        else:
+            hi = D
+        if hi <= lo * (1.0 + 1e-12):
+            break
+        nxt = D * (N / n_d) ** (2.0 / 3.0) if n_d > 0.0 else D * 10.0
+        if not (lo < nxt < hi):
+            nxt = math.sqrt(lo * hi) if (lo > 0 and math.isfinite(hi)) else \
+                (10.0 * D if not math.isfinite(hi) else 0.1 * D)
+        if nxt > _APPROACH_MAX:
+            if D >= _APPROACH_MAX:
+                return {**none, "reason": "the patch needs an approach beyond 5 mm"}
+            nxt = _APPROACH_MAX
+        D = nxt
     else:
         return {**none, "reason": "the approach for the normal force did not converge"}
     return {"p_max": float(r.p_max[0, 0]), "a": float(r.a_eq[0, 0]),
