@@ -154,4 +154,4 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
         return {**none, "reason": "the approach for the normal force did not converge"}
     return {"p_max": float(r.p_max[0, 0]), "a": float(r.a_eq[0, 0]),
             "b": float(r.b_eq[0, 0]), "N": float(r.N[0, 0]), "d_S": float(d[k]),
-            "reason": None}
+            "part": part_name, "reason": None}

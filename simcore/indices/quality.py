@@ -232,6 +232,7 @@ def contact_pressure(p0, loaded, s_w, limit: float, nonhertz=None,
     judged = np.zeros(len(idx))          # pressure the flag is judged on [Pa]
     kp_vals = np.full(len(idx), np.nan)  # non-Hertzian pressure where solved [Pa]
     reasons: dict[str, int] = {}
+    part_of = [None] * len(idx)
     for r, (i, w, sd, k) in enumerate(idx):
         hz = float(p[i, w, sd, k])
         judged[r] = hz
@@ -240,12 +241,29 @@ def contact_pressure(p0, loaded, s_w, limit: float, nonhertz=None,
                 "beyond the re-evaluation cap", 0) + 1
             continue
         res = nonhertz(int(i), int(w), int(sd), int(k))
+        part_of[r] = res.get("part")
         if res.get("p_max") is None:
             why = str(res.get("reason") or "not solved")
             reasons[why] = reasons.get(why, 0) + 1
             continue
         kp_vals[r] = judged[r] = float(res["p_max"])
     over = judged > limit
+    # where the flagged patches are, per rail part: a reader tells a switch-rail
+    # flange contact from a nose-tip artefact without the traces
+    by_part: dict[str, dict] = {}
+    for r, (i, w, sd, k) in enumerate(idx):
+        b = by_part.setdefault(str(part_of[r] or "unknown"), {
+            "hertz_count": 0, "count": 0, "hertz_p0_max": 0.0, "kp_p_max": None,
+            "s_m": [math.inf, -math.inf]})
+        b["hertz_count"] += 1
+        b["hertz_p0_max"] = max(b["hertz_p0_max"], float(p[i, w, sd, k]))
+        if np.isfinite(kp_vals[r]):
+            b["kp_p_max"] = max(b["kp_p_max"] or 0.0, float(kp_vals[r]))
+        if over[r]:
+            b["count"] += 1
+            b["s_m"] = [min(b["s_m"][0], float(s_w[i, w])), max(b["s_m"][1], float(s_w[i, w]))]
+    for b in by_part.values():
+        b["s_m"] = b["s_m"] if b["count"] else None
     count = int(over.sum())
     solved = np.isfinite(kp_vals)
     worst = int(np.argmax(judged))
@@ -258,6 +276,7 @@ def contact_pressure(p0, loaded, s_w, limit: float, nonhertz=None,
         "reevaluated": int(solved.sum()), "not_reevaluated": int((~solved).sum()),
         "not_reevaluated_reasons": reasons,
         "kp_p_max": _jf(np.nanmax(kp_vals)) if solved.any() else None,
+        "by_part": by_part,
         "worst": {"hertz_p0": _jf(p[i, w, sd, k]),
                   "kp_p": _jf(kp_vals[worst]) if solved[worst] else None,
                   **_where(s_w, i, w, sd)},

@@ -232,7 +232,8 @@ def test_pressure_flag_is_judged_on_the_non_hertzian_pressure_of_hertz_flagged_p
 
     def fn(i, w, sd, k):
         calls.append((i, w, sd, k))
-        return {"p_max": kp[(i, w, sd, k)], "reason": None}
+        return {"p_max": kp[(i, w, sd, k)], "part": "nose" if i == 200 else "switch",
+                "reason": None}
 
     c = _nonhertz_block(rec, ctx, p0, fn)["checks"]["contact_pressure"]
     assert sorted(calls) == sorted(kp)           # only the Hertz-flagged patches are solved
@@ -242,6 +243,10 @@ def test_pressure_flag_is_judged_on_the_non_hertzian_pressure_of_hertz_flagged_p
     assert c["worst"]["hertz_p0"] == pytest.approx(3.5e9)
     assert c["worst"]["kp_p"] == pytest.approx(3.3e9)
     assert c["where"]["wheel"] == "ws2.right"
+    assert c["by_part"]["nose"]["count"] == 0 and c["by_part"]["nose"]["hertz_count"] == 1
+    assert c["by_part"]["switch"]["count"] == 1
+    assert c["by_part"]["switch"]["s_m"] == [pytest.approx(c["where"]["s_m"])] * 2
+    json.dumps(c)
     # both below the limit once solved again: no flag, the Hertz numbers kept as detail
     kp[(250, 1, 1, 0)] = 2.9e9
     c = _nonhertz_block(rec, ctx, p0, fn)["checks"]["contact_pressure"]
