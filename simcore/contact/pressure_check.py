@@ -82,7 +82,7 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
     from simcore.contact.non_hertz import (GapProfile, area_matched_epsilon, gap_profile,
                                            kik_piotrowski)
 
-    none = {"p_max": None, "a": None, "b": None, "N": None, "d_S": None}
+    none = {"p_max": None, "a": None, "b": None, "N": None, "d_S": None, "part": part_name}
     if not (math.isfinite(N) and N > 0 and math.isfinite(y) and math.isfinite(y_wheel)):
         return {**none, "reason": "no load or position"}
     if geometry is None:
@@ -116,13 +116,24 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
     full = gap_profile(circles, sg.parts[int(c.part[0, k])], ys, rig.zc, ph, ps)
     prof = GapProfile(*(getattr(full, f)[..., cols] for f in ("S", "gap", "X", "Y", "Z",
                                                                 "slope", "A")))
-    seed = np.array([[int(np.searchsorted(cols, j_seed))]])
-    g0 = float(prof.gap[0, seed[0, 0]])
+    # the other candidates on this part are seeds too, at no approach: they bound
+    # this patch's region at the ridge toward their valleys (watershed), so a
+    # second patch with a rigid gap does not spread into the first one's valley
+    others = [m for m in np.flatnonzero(c.valid[0] & ~c.lateral[0]
+                                        & (c.part[0] == c.part[0, k])) if m != k]
+    j_all = [j_seed] + [int(c.circle[0, m]) for m in others]
+    inside = [j for j in j_all if abs(circles.S[j] - circles.S[j_seed]) <= PROFILE_WINDOW]
+    seed = np.array([[int(np.searchsorted(cols, j)) for j in inside]])
+    g_seeds = prof.gap[0, seed[0]]
+    g0 = float(g_seeds[0])
     eps = area_matched_epsilon(0.5 * c.k_wheel_long[0, k],
                                0.5 * (c.k_wheel_lat[0, k] + c.k_rail_lat[0, k]), E, nu)
+    eps_all = np.full(seed.shape, float(eps))
 
     def solve(D):
-        return kik_piotrowski(prof, seed, np.array([g0 + D]), E, nu, eps=np.array([[eps]]))
+        approach = g_seeds.copy()
+        approach[0] = g0 + D
+        return kik_piotrowski(prof, seed, approach[None, :], E, nu, eps=eps_all)
 
     # N grows about as approach^1.5 (exactly so for a Hertzian gap): the step
     # D <- D (N / N(D))^(2/3) converges in a few iterations; it is kept inside the

@@ -60,3 +60,23 @@ def test_unmatched_patch_has_no_value_and_says_why(pair_factory):
     other = _kp(ws, track, 0.0, 1e5, S, "nose", geo)
     assert other["p_max"] is None and "nose" in other["reason"]
     assert _kp(ws, track, 0.0, 0.0, S, part, geo)["p_max"] is None
+
+
+def test_second_patch_with_a_rigid_gap_keeps_to_its_own_valley(pair_factory):
+    # 1:40 at 4.2 mm: tread contact at S = -15 mm and a second candidate on the
+    # gauge corner (S = -27 mm) 0.14 mm above the rail in the rigid state; at 18 kN
+    # its patch is the gauge-corner one, not one spread over the tread's valley
+    ws, track = pair_factory(40.0)
+    geo = (side_geometry(ws, track, "left"), side_geometry(ws, track, "right"))
+    c = solve_rigid(ws, track, np.array([4.2e-3]), geometry=geo,
+                    check_clearance=False).side("left")
+    sel = c.valid[0] & ~c.lateral[0] & (c.gap[0] > 5e-5) & (c.y_wheel[0] < -0.025)
+    k = int(np.flatnonzero(sel)[0])
+    A = 0.5 * c.k_wheel_long[0, k]
+    B = 0.5 * (c.k_wheel_lat[0, k] + c.k_rail_lat[0, k])
+    h = hertz_exact(np.array([A]), np.array([B]), np.array([1.8e4]), E, NU)
+    part = track.side("left").parts[int(c.part[0, k])].name
+    r = _kp(ws, track, 4.2e-3, 1.8e4, float(c.y_wheel[0, k]), part, geo)
+    assert r["N"] == pytest.approx(1.8e4, rel=1e-3)
+    assert r["b"] < 2e-3                                  # not the tread's 5 mm wide valley
+    assert r["p_max"] == pytest.approx(float(h.p0[0]), rel=0.25)
