@@ -79,6 +79,7 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
         candidate from the patch), ``reason`` (why there is no value, or None).
     """
     from simcore.contact.geometry import side_geometry, side_params, solve_rigid
+    from simcore.contact.hertz import hertz_exact
     from simcore.contact.non_hertz import (GapProfile, area_matched_epsilon, gap_profile,
                                            kik_piotrowski)
 
@@ -139,7 +140,14 @@ def kp_pressure_at_load(wheelset, track, side: str, y: float, N: float, y_wheel:
     # D <- D (N / N(D))^(2/3) converges in a few iterations; it is kept inside the
     # bracket found so far (geometric bisection otherwise), so it always converges
     lo, hi = 0.0, math.inf
-    D = 1.0e-4
+    # start from Hertz's approach for N (normal -> vertical): two or three steps
+    h = hertz_exact(np.array([0.5 * c.k_wheel_long[0, k]]),
+                    np.array([0.5 * (c.k_wheel_lat[0, k] + c.k_rail_lat[0, k])]),
+                    np.array([float(N)]), E, nu)
+    cos0 = math.cos(math.atan(float(prof.slope[0, seed[0, 0]])))
+    D = float(h.delta[0]) / max(cos0, 0.05)
+    if not (math.isfinite(D) and D > 0.0):
+        D = 1.0e-4
     r = None
     for _ in range(_MAX_ITER):
         r = solve(D)
