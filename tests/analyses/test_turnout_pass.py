@@ -425,10 +425,13 @@ def test_trailing_turnout_coordinates_fall_along_the_move():
     assert set(turnout_coordinates(crossover)) == {"x_turnout"}
 
 
-def test_fail_on_warnings_fails_with_the_flags_and_keeps_the_result():
+def test_fail_on_warnings_fails_with_the_flags_and_keeps_the_result(monkeypatch):
+    import simcore.indices.quality as qc
     from simcore.indices.quality import QualityError
 
-    # a 0.5 GPa pressure bound flags every wheel-rail contact
+    # a 0.5 GPa pressure bound flags every wheel-rail contact; a few of them are
+    # solved again non-Hertzian (the rest keep their Hertz flag), which keeps it fast
+    monkeypatch.setattr(qc, "MAX_REEVALUATIONS", 20)
     with pytest.raises(QualityError) as e:
         simulate(case_of(run_to=40.0, quality={"max_pressure": 0.5e9,
                                                "fail_on_warnings": True}))
