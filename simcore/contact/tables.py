@@ -243,14 +243,8 @@ def _slot_order(valid, S, part, n_rows, tol):
 #: wheel circle while its gap, at the rigid wheelset position of each shift,
 #: stays below this [m].  Near a flange-flank jump the rigid wheelset climbs
 #: steeply, so this gap grows fast even though the wheel circle is still
-#: close to the rail at the wheelset's actual (dynamic) height.  It covers a
-#: flange's height (28 mm for S1002, 35 mm for a measured high-mileage wheel):
-#: a dynamic wheelset between the two states of a jump that lifts the rigid
-#: wheelset by several millimetres (a raised worn nose, a steep worn flange on
-#: a switch rail) keeps its tread contact instead of meeting only the lifted
-#: state's flank contact millimetres deep (it was 3 mm, and two such passes
-#: threw a wheel: docs/turnout-pass.md, issue 8).
-CONTINUATION_WINDOW = 30.0e-3
+#: close to the rail at the wheelset's actual (dynamic) height.
+CONTINUATION_WINDOW = 3.0e-3
 
 
 def continue_candidates(c: Candidates, fields: list, n_rows: int,

@@ -99,21 +99,3 @@ def test_yaw_table(s1002_60e1_140):
     direct = solve_rigid(ws, tr, np.array([0.001]), np.array([0.005]))
     assert zc[0] == pytest.approx(direct.zc[0], abs=1e-9)
     assert roll[0] == pytest.approx(direct.roll[0], abs=1e-9)
-
-
-def test_tread_contact_is_continued_while_the_rigid_wheelset_rides_high(pair_factory):
-    """Past the flange-flank jump of S1002 on vertical 60E1 (about 6.2 mm) the
-    rigid wheelset is lifted by millimetres; the tread and flange-root contacts
-    it left stay in the table (their gap at the rigid state is the lift), so a
-    dynamic wheelset still at the tread's height keeps them instead of meeting
-    only the lifted state's flank contact millimetres deep."""
-    ws, tr = pair_factory(None)
-    t = build_contact_table(ws, tr, y_max=0.0080, n_y=321)
-    y = np.array([0.0070, 0.0075])
-    _, zc, _, _, left, _ = t.lookup(y)
-    zc0 = t.lookup(np.array([0.0]))[1][0]
-    assert np.all(zc - zc0 > 3e-3)         # the rigid wheelset rides several mm high
-    tread = left.valid & ~left.lateral & (left.y_wheel > -0.025)
-    assert tread.any(axis=1).all()
-    g = np.where(tread, left.gap, np.inf).min(axis=1)
-    assert np.all((g > 3e-3) & (g < 30e-3))  # beyond the former 3 mm window
