@@ -306,6 +306,15 @@ class NumericsChoice(BaseModel):
                              "for the measured step convergence.")
     section_spacing: float = Field(1.0, ge=0.05, le=5.0, description="Largest spacing of the "
                                    "tabulated cross-sections [m] (denser where rails change).")
+    section_placement: Literal["design", "geometry"] = Field(
+        "design", description="Where the tabulated cross-sections are: 'design', the "
+        "design's rule (section_spacing, dense from switch toe to full switch width and "
+        "from knuckle to nose); 'geometry', that rule refined until the rails' gauge point "
+        "and top interpolate linearly within 0.05 mm between neighbouring sections "
+        "(simcore.turnout.placement; cuts the table artefact at a trailing switch toe, "
+        "e.g. the seed-004 crossover's 51 x static spike, but makes the facing two-point "
+        "contact's filtered peaks step-sensitive; docs/turnout-pass.md, 'Where the table "
+        "sections are').  Refining costs 8-30 s CPU per route and process.")
     table_half_width: float | None = Field(
         None, ge=0.004, le=0.03, description="Lateral range of the contact tables, +- [m]; "
         "None: from the geometry (the farthest shift at which a flange climbs or a flange "
@@ -461,10 +470,11 @@ class RouteAdapter:
     """A :class:`~simcore.turnout.route.RouteGeometry` as the dynamics sees it: plain
     continuation (first/last section, curvature) outside the model."""
 
-    def __init__(self, route, section_spacing: float):
+    def __init__(self, route, section_spacing: float, placement: str = "design"):
         self.route = route
         self.length = float(route.length)
         self.section_spacing = float(section_spacing)
+        self.refine = placement == "geometry"
 
     def _clip(self, s):
         return np.clip(np.asarray(s, float), 0.0, self.length)
@@ -476,6 +486,9 @@ class RouteAdapter:
         return self.route.section(float(self._clip(s)))
 
     def table_positions(self) -> np.ndarray:
+        if self.refine:  # only catalogue/imported turnout routes can refine
+            return np.asarray(self.route.suggested_positions(self.section_spacing,
+                                                             refine=True), float)
         return np.asarray(self.route.suggested_positions(self.section_spacing), float)
 
 
@@ -768,7 +781,8 @@ def _prepare(case: TurnoutPassCase, report, should_stop, base_dir, cache_dir) ->
     t_start = time.perf_counter()
     report(0.0, "setup")
     route = case.turnout.build(base_dir)
-    adapter = RouteAdapter(route, case.numerics.section_spacing)
+    adapter = RouteAdapter(route, case.numerics.section_spacing,
+                           case.numerics.section_placement)
     vehicle = case.vehicle.build()
     wheels, wheel_info = wheel_choices(vehicle, case, route, base_dir)
     system = assemble(vehicle, wheels)
@@ -801,7 +815,8 @@ def _run_span(case: TurnoutPassCase, setup: _Setup):
     from simcore.dynamics.route import PlanGrid
 
     route, system, lead = setup.route, setup.system, setup.lead
-    adapter = RouteAdapter(route, case.numerics.section_spacing)
+    adapter = RouteAdapter(route, case.numerics.section_spacing,
+                           case.numerics.section_placement)
     x_ws = np.array([system.pos0[b, 0] for b in system.ws_body])
     x_min = float(x_ws.min())
     a = 0.0 if case.run_from is None else case.run_from

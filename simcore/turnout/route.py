@@ -200,30 +200,35 @@ class RouteGeometry:
             kp = {k: self.length - v for k, v in kp.items()}
         return dict(sorted(kp.items(), key=lambda kv: kv[1]))
 
-    def suggested_positions(self, max_step: float = 1.0) -> np.ndarray:
+    def suggested_positions(self, max_step: float = 1.0, refine: bool = False) -> np.ndarray:
         """Positions [m] at which to tabulate contact: at most ``max_step`` apart,
         dense where the design says the rails change quickly (switch toe to full
-        switch width, knuckle to nose), and refined from the geometry
+        switch width, knuckle to nose); increasing, within ``0..length``.
+
+        With ``refine``, also refined from the geometry
         (:func:`simcore.turnout.placement.refine_positions`) until the linear
         interpolation between neighbouring sections is within 0.05 mm of the rails
         or the interval is 0.02 m short, in either direction of travel (a rail that
         begins or ends, such as a switch-rail tip, is faded over the interval its
-        neighbours' geometry leaves); increasing, within
-        ``0..length``.  Computed once per base geometry and ``max_step``."""
+        neighbours' geometry leaves); computed once per base geometry and
+        ``max_step``.  Not the default: it removes the table artefact at a trailing
+        switch toe but makes the facing two-point contact's filtered peaks
+        step-sensitive (docs/turnout-pass.md, "Where the table sections are")."""
+        if not refine:
+            return self.design_positions(max_step)
         sb = self.base_positions(max_step)
         s = self.to_base(sb)
         return np.unique(np.clip(s, 0.0, self.length))
 
     def design_positions(self, max_step: float = 1.0) -> np.ndarray:
-        """:meth:`suggested_positions` before the refinement from the geometry: the
-        design's own rule, cheap (no section is built).  For estimates (the cost of
-        a submission); the refinement adds about 10 % (1:9 R190 diverging 279 -> 309
-        sections, seed-004 crossover 563 -> 613)."""
+        """:meth:`suggested_positions` without the refinement from the geometry: the
+        design's own rule, cheap (no section is built); the refinement adds about
+        10 % (1:9 R190 diverging 279 -> 309 sections, seed-004 crossover 563 -> 613)."""
         sb = np.asarray(self.base.base_suggested_positions(max_step), dtype=float)
         return np.unique(np.clip(self.to_base(sb), 0.0, self.length))
 
     def base_positions(self, max_step: float) -> np.ndarray:
-        """:meth:`suggested_positions` in base (facing) coordinates [m]."""
+        """The refined :meth:`suggested_positions` in base (facing) coordinates [m]."""
         from simcore.turnout.placement import refine_positions
 
         memo = self.base.__dict__.setdefault("_refined_positions", {})

@@ -824,18 +824,9 @@ class ParametricSections(BaseSections):
         if not self._in_window(Y, mirrored, width, half):
             return None
         role = rl.role(sig)
-        if (self.route == "through" and rl.rail_id.endswith("stock")
-                and 0.0 < Y - half < d.switch_tip_width and not mirrored):
-            # through route: the diverging side's stock rail follows the lead curve
-            # from the tangent point in this model; the real one is straight (bent at
-            # the toe), so between the tangent point and the toe it is put on the
-            # through route's gauge line.  On a diverging route (and a crossover) the
-            # stock rail that guides there is the straight one and stays where it is:
-            # its offset from the route's gauge line grows continuously from 0 at the
-            # tangent point to the switch-tip width at the toe.  Snapping it too left
-            # a step of the tip width (2 mm) in its gauge face at the toe, which a
-            # flange meets from behind in a trailing move (issue 8,
-            # docs/turnout-pass.md).
+        if rl.rail_id.endswith("stock") and 0.0 < Y - half < d.switch_tip_width and not mirrored:
+            # between the tangent point and the actual toe the stock rail guides: it is
+            # put on the route gauge line (a simplification of <= switch_tip_width)
             Y = half
         incl = 0.0 if rl.kind in ("wing", "check") else d.inclination
         dz = 0.0

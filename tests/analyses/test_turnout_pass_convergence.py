@@ -53,13 +53,6 @@ def test_halving_the_step_at_the_crossing_nose_keeps_the_peak_lateral_force_and_
     assert e1 == pytest.approx(e0, rel=0.05)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 8, open: at half the step the switch-side wheel hops in the two-point "
-    "contact of the load-transfer zone (the ~176 Hz oscillation that backward Euler "
-    "damps at 0.25 ms and lets grow at 0.125 ms; no normal contact damping), and whether "
-    "the hop lands in the filtered peak depends on its phase: with the geometry-placed "
-    "sections Q 137 -> 159 kN (16 %), Y 48 -> 66 kN (38 %); docs/turnout-pass.md, "
-    "'Where the table sections are'"))
 def test_halving_the_step_in_the_facing_switch_keeps_the_peak_forces_and_energy():
     base, half = _pair(SWITCH)
     (q0, y0, e0), (q1, y1, e1) = _headline(base), _headline(half)

@@ -35,7 +35,7 @@ def _windows(kp: dict) -> list[tuple[float, float]]:
 
 
 def _check(route):
-    s = route.suggested_positions(1.0)
+    s = route.suggested_positions(1.0, refine=True)
     half = 0.5 * route.gauge_nominal
     memo = {}
 
@@ -87,10 +87,10 @@ def test_sections_resolve_the_switch_toes_and_heels_in_either_direction(build, e
 def test_refinement_keeps_the_route_positions_and_mirrors_with_the_direction(build):
     t = build("vampire_1_9_r190")
     facing = t.route("diverging")
-    s = facing.suggested_positions(1.0)
+    s = facing.suggested_positions(1.0, refine=True)
     base = np.asarray(facing.base.base_suggested_positions(1.0))
     # it only adds sections
     assert np.all(np.isin(np.round(base, 9), np.round(s, 9)))
     assert s.size > base.size
-    trailing = t.route("diverging", direction="trailing").suggested_positions(1.0)
+    trailing = t.route("diverging", direction="trailing").suggested_positions(1.0, refine=True)
     assert np.allclose(np.sort(facing.length - trailing), s)

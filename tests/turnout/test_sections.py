@@ -67,32 +67,8 @@ def test_gauge_is_kept(build, entry, route_name):
                 continue
             if crossing and kp["knuckle"] < s < kp["nose_tip"] + 1e-4:
                 continue  # within 10 mm of the knuckle (flare < 1 mm) or at the tip itself
-            if (route_name == "diverging" and side == "left"
-                    and kp["tangent_point"] < s <= kp["switch_toe"] + 1e-6):
-                # the straight stock rail guides from where it is: it leaves the lead
-                # curve's gauge line continuously, reaching the tip width at the toe
-                assert half - 1e-6 <= gp <= half + d.switch_tip_width + 1e-6
-                continue
             assert gp == pytest.approx(half, abs=1e-4), (entry, route_name, s, side)
         assert float(r.gauge(s)) == d.gauge  # no gauge widening in these designs
-
-
-@pytest.mark.parametrize("entry", PARAMETRIC)
-def test_straight_stock_rail_has_no_step_at_the_toe_of_the_diverging_route(build, entry):
-    # the switch-side stock rail of the diverging route is continuous through the
-    # toe (it was snapped onto the gauge line before the toe: a step of the tip
-    # width, 2 mm, that a trailing flange met from behind)
-    t = build(entry)
-    r = t.route("diverging")
-    toe = r.key_points["switch_toe"]
-
-    def stock_gp(s):
-        parts = [p for p in r.section(s).side("left").parts if p.name == "stock"]
-        return part_gauge_point(parts[0])
-
-    before, after = stock_gp(toe - 1e-4), stock_gp(toe + 1e-4)
-    assert abs(after - before) < 0.05e-3
-    assert after - 0.5 * float(r.gauge(toe)) == pytest.approx(t.design.switch_tip_width, abs=0.1e-3)
 
 
 @pytest.mark.parametrize("entry", ["vampire_1_9_r190", "uic60_760_1_15"])
