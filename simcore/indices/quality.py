@@ -95,9 +95,12 @@ MAX_JUMP_FACTOR = 1.5
 TABLE_EDGE_MARGIN = 1.0e-3
 #: Default fewest time steps per period of the contact oscillation [-].
 MIN_STEPS_PER_CONTACT_PERIOD = 10.0
-#: Most Hertz-flagged patch-samples solved again non-Hertzian per pass (cost bound:
-#: a few ms each; the worst first, the rest keep their Hertz value).
-MAX_REEVALUATIONS = 1000
+#: Most Hertz-flagged patch-samples solved again non-Hertzian per pass, the worst
+#: first; the rest keep their Hertz value (and stay flagged).  A cost bound: about
+#: 10 ms CPU each (a rigid contact solve and ~4 Kik-Piotrowski solves), so 200 are
+#: ~2 s, about one pass's integration; the seed-000 counts in docs/turnout-pass.md
+#: were measured with 1000 (~10 s per flagged pass).
+MAX_REEVALUATIONS = 200
 
 
 @dataclass(frozen=True)

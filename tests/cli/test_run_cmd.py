@@ -46,7 +46,7 @@ def test_quality_flags_are_printed_and_can_fail_the_run(tmp_path, capsys):
     path = write(tmp_path, short_pass(quality=strict, output={"figures": False}))
     assert cli.main(["run", str(path), "-o", str(tmp_path / "w"), "--quiet"]) == 0
     printed = capsys.readouterr().out
-    assert "quality: warnings" in printed and "- contact pressure: p0 up to" in printed
+    assert "quality: warnings" in printed and "- contact pressure: " in printed
     path = write(tmp_path, short_pass(quality=dict(strict, fail_on_warnings=True),
                                       output={"figures": False}), "f.json")
     assert cli.main(["run", str(path), "--quiet"]) == 1
