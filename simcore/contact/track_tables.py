@@ -41,6 +41,7 @@ import numpy as np
 from numba import njit
 
 import simcore
+from simcore.constants import STEEL_E, STEEL_NU
 from simcore.contact.hertz import hertz_constant, hertz_fast
 from simcore.contact.tables import JUMP_TOLERANCE, build_contact_table
 from simcore.contact.wheelset import Track, Wheelset
@@ -325,7 +326,7 @@ def _reusable_rows(previous, wsig: str, y_max: float, n_y: int, E: float, nu: fl
 
 
 def build_track_tables(wheelset: Wheelset, sections, *, y_max: float = 0.012, n_y: int = 401,
-                       E: float = 2.1e11, nu: float = 0.28, on_progress=None,
+                       E: float = STEEL_E, nu: float = STEEL_NU, on_progress=None,
                        should_stop=None, workers: int | None = None,
                        previous: "TrackContactTables | None" = None) -> TrackContactTables:
     """Tabulate the contact geometry of a route.

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from simcore.analyses.base import checkpoint
+from simcore.constants import STEEL_E, STEEL_G, STEEL_NU
 
 
 @dataclass
@@ -289,7 +290,7 @@ class TableMemo:
     #: tables kept, oldest dropped first (a mix has a few wheel pairs per route)
     KEEP = 64
 
-    def __init__(self, y_max: float | None, n_y: int, E: float = 2.1e11, nu: float = 0.28,
+    def __init__(self, y_max: float | None, n_y: int, E: float = STEEL_E, nu: float = STEEL_NU,
                  *, workers: int | None = None):
         # y_max None: the half-width comes from the geometry of the first tables
         # built (geometric_half_width, as a turnout pass does), with the lateral
@@ -434,7 +435,7 @@ def run_pass(case, wheel_profiles, worn: WornRoute, memo: TableMemo, *, should_s
     NW = system.n_wheelsets
     radii = np.array([[wc.radius_left, wc.radius_right] for wc in choices])
     q = rec.wheel_static
-    ctx = PassContext(V=V, ds=V * dt * every, mu=case.friction, G=2.1e11 / (2 * 1.28), nu=0.28,
+    ctx = PassContext(V=V, ds=V * dt * every, mu=case.friction, G=STEEL_G, nu=STEEL_NU,
                       wheel_radius=radii.tolist(), part_names=tables[0].part_names,
                       axle_load=[float(q[w].sum()) for w in range(NW)],
                       static_wheel_load=q.tolist(), freight=case.vehicle.is_freight)
