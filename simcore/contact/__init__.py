@@ -12,6 +12,8 @@
 * :mod:`~simcore.contact.hertz` - Hertz normal contact of two elastic bodies, vectorised over
   many patches;
 * :mod:`~simcore.contact.non_hertz` - non-Hertzian contact patches: the Kik-Piotrowski method;
+* :mod:`~simcore.contact.pressure_check` - the Kik-Piotrowski peak pressure of a dynamic
+  patch at its recorded normal force (the contact-pressure quality flag);
 * :mod:`~simcore.contact.elastic` - elastic (multi-Hertzian) load sharing between contact
   patches;
 * :mod:`~simcore.contact.kinematics` - kinematic creepages from the motion of a rigid wheelset;
