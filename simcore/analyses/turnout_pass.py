@@ -347,10 +347,20 @@ class QualityChoice(BaseModel):
     min_steps_per_contact_period: float = Field(
         qc.MIN_STEPS_PER_CONTACT_PERIOD, gt=0.0, le=1000.0, description="Fewest time steps "
         "per period of the wheel-on-contact oscillation before the step is flagged [-].")
+    pressure_model: Literal["hertz", "kik_piotrowski"] = Field(
+        "hertz", description="How a contact over max_pressure is judged: 'hertz', by its "
+        "Hertz p0; 'kik_piotrowski', the worst Hertz-flagged patch-samples (at most 200 per "
+        "pass) are solved again non-Hertzian at their recorded normal force on the route's "
+        "cross-section and the flag is judged on that, both numbers in the detail "
+        "(simcore.contact.pressure_check; docs/turnout-pass.md).  Not the default for its "
+        "cost: ~10 ms CPU per patch-sample plus a cross-section per position (the 1:9 "
+        "benchmark pass: whole job 2.6 -> 4.6 s with cached sections, +17 s in a fresh "
+        "process).")
     fail_on_warnings: bool = Field(False, description="Fail the job when a check is flagged.")
 
     def options(self) -> qc.QualityOptions:
-        return qc.QualityOptions(**self.model_dump(exclude={"fail_on_warnings"}))
+        return qc.QualityOptions(**self.model_dump(exclude={"fail_on_warnings",
+                                                            "pressure_model"}))
 
 
 def support_stiffness_inputs(turnout: TurnoutChoice) -> str | None:
@@ -974,7 +984,9 @@ def _quality(case: TurnoutPassCase, setup: _Setup, rec, ctx, wear, to_turnout: d
                                table_y=table_y, wheelset_mass=system.mass[system.ws_body],
                                time_step=case.numerics.time_step,
                                options=case.quality.options(), lowpass_hz=lowpass_hz,
-                               nonhertz=nonhertz_pressure(rec, setup, E=STEEL_E, nu=ctx.nu))
+                               nonhertz=(nonhertz_pressure(rec, setup, E=STEEL_E, nu=ctx.nu)
+                                         if case.quality.pressure_model == "kik_piotrowski"
+                                         else None))
     for item in [*quality["flags"], *quality["checks"].values()]:
         where = item.get("where")
         if isinstance(where, dict) and where.get("s_m") is not None:

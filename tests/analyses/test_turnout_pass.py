@@ -444,6 +444,20 @@ def test_fail_on_warnings_fails_with_the_flags_and_keeps_the_result(monkeypatch)
     assert ok.metrics["quality_warnings"] >= 1
 
 
+def test_the_pressure_flag_is_judged_non_hertzian_on_request(monkeypatch):
+    import simcore.indices.quality as qc
+
+    monkeypatch.setattr(qc, "MAX_REEVALUATIONS", 5)  # a few, to keep it short
+    quality = {"max_pressure": 0.5e9}
+    hertz = simulate(case_of(run_to=30.0, quality=quality))
+    kp = simulate(case_of(run_to=30.0, quality=dict(quality, pressure_model="kik_piotrowski")))
+    h = hertz.summary["quality"]["checks"]["contact_pressure"]
+    k = kp.summary["quality"]["checks"]["contact_pressure"]
+    assert h.get("model") == "hertz" and "reevaluated" not in h
+    assert 0 < k["reevaluated"] <= 5 and k["kp_p_max"] is not None
+    assert k["hertz_p0_max"] == pytest.approx(h["value"])
+
+
 def test_support_stiffness_on_the_rigid_track_is_refused_naming_track():
     d = copy.deepcopy(EXAMPLE)
     d["turnout"] = dict(d["turnout"], variant="reduced_switch_stiffness")
