@@ -216,18 +216,19 @@ class RouteGeometry:
         step-sensitive (docs/turnout-pass.md, "Where the table sections are")."""
         if not refine:
             return self.design_positions(max_step)
-        sb = self.base_positions(max_step)
+        sb = self.refined_base_positions(max_step)
         s = self.to_base(sb)
         return np.unique(np.clip(s, 0.0, self.length))
 
     def design_positions(self, max_step: float = 1.0) -> np.ndarray:
         """:meth:`suggested_positions` without the refinement from the geometry: the
         design's own rule, cheap (no section is built); the refinement adds about
-        10 % (1:9 R190 diverging 279 -> 309 sections, seed-004 crossover 563 -> 613)."""
+        a few (1:9 R190 diverging 279 -> 286 sections, 1:15 diverging 356 -> 359, seed-004
+        crossover 563 -> 573; docs/turnout-pass.md)."""
         sb = np.asarray(self.base.base_suggested_positions(max_step), dtype=float)
         return np.unique(np.clip(self.to_base(sb), 0.0, self.length))
 
-    def base_positions(self, max_step: float) -> np.ndarray:
+    def refined_base_positions(self, max_step: float) -> np.ndarray:
         """The refined :meth:`suggested_positions` in base (facing) coordinates [m]."""
         from simcore.turnout.placement import refine_positions
 
