@@ -900,6 +900,231 @@ def _min_gap_no_yaw(y, phi, A, r, y0s, dys, offs, zs, dzs, out_h, out_d):
         out_d[p] = dbest
 
 
+#: Wheel circles per block of the pruned min-gap kernel (:func:`_min_gap_pruned`).
+MIN_GAP_BLOCK = 24
+
+
+@njit(cache=True)
+def _range_tables(zs, offs):
+    """Sparse tables of the packed rail heights for range maxima and minima in O(1):
+    ``(hi, lo, base, lg, bad)``; part k's level l (maxima / minima of ``2**l`` heights
+    from each index, non-finite heights left out) starts at ``base[k] + l * n_k``,
+    ``lg[m]`` is floor(log2(m)), and ``bad[offs[k] + k + i]`` counts part k's
+    non-finite heights before index i."""
+    K = offs.size - 1
+    nmax = 1
+    for k in range(K):
+        nmax = max(nmax, offs[k + 1] - offs[k])
+    lg = np.zeros(nmax + 1, np.int64)
+    for m in range(2, nmax + 1):
+        lg[m] = lg[m // 2] + 1
+    base = np.zeros(K + 1, np.int64)
+    for k in range(K):
+        n = offs[k + 1] - offs[k]
+        base[k + 1] = base[k] + n * (lg[max(n, 1)] + 1)
+    hi = np.empty(base[K])
+    lo = np.empty(base[K])
+    bad = np.zeros(offs[K] + K, np.int64)
+    for k in range(K):
+        o0 = offs[k]
+        n = offs[k + 1] - o0
+        b = base[k]
+        for i in range(n):
+            v = zs[o0 + i]
+            bad[o0 + k + i + 1] = bad[o0 + k + i]
+            if np.isfinite(v):
+                hi[b + i] = v
+                lo[b + i] = v
+            else:
+                hi[b + i] = -np.inf
+                lo[b + i] = np.inf
+                bad[o0 + k + i + 1] += 1
+        for lv in range(1, lg[max(n, 1)] + 1):
+            h = 1 << (lv - 1)
+            cur = b + lv * n
+            prev = b + (lv - 1) * n
+            for i in range(n - (1 << lv) + 1):
+                hi[cur + i] = max(hi[prev + i], hi[prev + i + h])
+                lo[cur + i] = min(lo[prev + i], lo[prev + i + h])
+    return hi, lo, base, lg, bad
+
+
+def _circle_blocks(circles: "WheelCircles", block: int):
+    """Per block of ``block`` wheel circles and the one on each side of it (whose gaps
+    enter its minimum test and parabola): the least and largest ``A`` and ``r``,
+    arrays (4, blocks) (cached on ``circles``)."""
+    key = ("_blocks", block)
+    cache = circles.__dict__.get(key)
+    if cache is None:
+        A = np.asarray(circles.A, float)
+        r = np.asarray(circles.r, float)
+        J = A.size
+        nb = (J + block - 1) // block
+        cache = np.empty((4, nb))
+        for b in range(nb):
+            sl = slice(max(b * block - 1, 0), min((b + 1) * block, J - 1) + 1)
+            cache[:, b] = (A[sl].min(), A[sl].max(), r[sl].min(), r[sl].max())
+        circles.__dict__[key] = cache
+    return cache
+
+
+@njit(cache=True)
+def _min_gap_pruned(y, phi, A, r, y0s, dys, offs, zs, dzs, hi, lo, base, lg, bad, block,
+                    blocks, out_h, out_d):
+    """:func:`_min_gap_no_yaw` visiting only the blocks of ``block`` wheel circles that
+    can hold the deepest gap: the same bits (issue 12, tab12).
+
+    Per position and rail part, each block of circles (``blocks``:
+    :func:`_circle_blocks`) gets a lower bound of the refined gaps of its circles.
+    Its circles and the one on each side (whose gaps enter the minimum test and the
+    parabola) lie laterally within ``y + A cos(phi) + r sin(phi)`` over the block's
+    least and largest ``A`` and ``r``, and their lowest points ``V = A sin(phi) - r
+    cos(phi)`` likewise; with ``Z`` the rail heights under that lateral range (range
+    maxima and minima of :func:`_range_tables`; the rail is interpolated linearly
+    between its grid heights) every finite gap lies in ``[LB, UB] = [min V - max Z,
+    max V - min Z]``, and the parabolic refinement lowers a minimum by at most
+    ``0.125 |g(j-1) - g(j+1)| <= 0.125 (UB - LB)``: the bound is
+    ``LB - 0.125 (UB - LB) - 1e-12 m`` (rounding).  The deepest gap is at most any
+    circle's gap (the deepest circle is a local minimum): the least ``UB`` of the
+    blocks whose circles all have a finite gap, and the lowest gap of the block with
+    the lowest ``LB`` (evaluated first), cap the search; the blocks are then visited in the full kernel's order (part, circle), skipping those whose
+    bound is above the cap or above the deepest refined gap found so far.  The
+    skipped circles cannot reach the minimum, and the visited ones are tested with
+    the full kernel's expressions, neighbours and strict comparison in the same
+    order: the minimum, the circle it is taken at (the first in that order on a tie)
+    and its lever are the full kernel's bits (tests/contact/test_rigid_speed.py)."""
+    P = y.size
+    J = A.size
+    K = y0s.size
+    nb = blocks.shape[1]
+    bnd = np.empty((max(K, 1), nb))
+    for p in range(P):
+        yp = y[p]
+        cf = np.cos(phi[p])
+        sf = np.sin(phi[p])
+        lbmin = np.inf
+        kb = -1
+        bb = -1
+        cap = np.inf
+        for b in range(nb):
+            a0 = blocks[0, b]
+            a1 = blocks[1, b]
+            r0 = blocks[2, b]
+            r1 = blocks[3, b]
+            ra = r0 * sf
+            rb = r1 * sf
+            ylo = (yp + a0 * cf) + min(ra, rb)
+            yhi = (yp + a1 * cf) + max(ra, rb)
+            aa = a0 * sf
+            ab = a1 * sf
+            vlo = min(aa, ab) - r1 * cf
+            vhi = max(aa, ab) - r0 * cf
+            for k in range(K):
+                n = offs[k + 1] - offs[k]
+                y0 = y0s[k]
+                dy = dys[k]
+                bound = np.inf
+                tl = (ylo - y0) / dy
+                th = (yhi - y0) / dy
+                if th >= 1.0 and tl < n - 2:
+                    # grid cells i0..i1 (heights i0..i1 + 1) under the circles' range
+                    i0 = 1 if tl < 1.0 else int(tl)
+                    i1 = n - 3 if th >= n - 2 else int(th)
+                    m = i1 + 2 - i0
+                    lv = lg[m]
+                    q = base[k] + lv * n
+                    e = i1 + 2 - (1 << lv)
+                    zhi = max(hi[q + i0], hi[q + e])
+                    zlo = min(lo[q + i0], lo[q + e])
+                    if zhi > -np.inf:
+                        lb = vlo - zhi
+                        ub = vhi - zlo
+                        bound = lb - 0.125 * (ub - lb) - 1e-12
+                        c = offs[k] + k
+                        if (tl >= 1.0 and th < n - 2 and ub < cap
+                                and bad[c + i1 + 2] == bad[c + i0]):
+                            cap = ub      # every circle of the block has a gap <= ub
+                        if lb < lbmin:
+                            lbmin = lb
+                            kb = k
+                            bb = b
+                bnd[k, b] = bound
+        best = np.inf
+        dbest = 0.0
+        if kb < 0:
+            out_h[p] = best
+            out_d[p] = dbest
+            continue
+        # the cap: the lowest gap of the most promising block, if lower
+        o0 = offs[kb]
+        n = offs[kb + 1] - o0
+        y0 = y0s[kb]
+        dy = dys[kb]
+        for j in range(max(bb * block - 1, 0), min((bb + 1) * block, J - 1) + 1):
+            # the gap of circle j, with _min_gap_no_yaw's expressions (written out
+            # here and below: a called function costs its arrays' reference counts)
+            t = ((yp + A[j] * cf + r[j] * sf) - y0) / dy
+            if t >= 1.0 and t < n - 2:
+                i = int(t)
+                f = t - i
+                zr = zs[o0 + i] + f * (zs[o0 + i + 1] - zs[o0 + i])
+                if np.isfinite(zr):
+                    g = (A[j] * sf - r[j] * cf) - zr
+                    if g < cap:
+                        cap = g
+        for k in range(K):
+            o0 = offs[k]
+            n = offs[k + 1] - o0
+            y0 = y0s[k]
+            dy = dys[k]
+            for b in range(nb):
+                if not (bnd[k, b] <= cap and bnd[k, b] <= best):
+                    continue
+                ja = b * block
+                jb = min(ja + block, J)
+                gm2 = np.inf
+                gm1 = np.inf
+                for j in range(ja - 1, jb + 1):
+                    g = np.inf
+                    if j >= 0 and j < J:
+                        t = ((yp + A[j] * cf + r[j] * sf) - y0) / dy
+                        if t >= 1.0 and t < n - 2:
+                            i = int(t)
+                            f = t - i
+                            zr = zs[o0 + i] + f * (zs[o0 + i + 1] - zs[o0 + i])
+                            if np.isfinite(zr):
+                                g = (A[j] * sf - r[j] * cf) - zr
+                    # is j-1 (a circle of the block) a local minimum?  (ends count
+                    # unrefined; as _min_gap_no_yaw)
+                    if j > ja and gm1 < np.inf and gm1 <= gm2 and gm1 < g:
+                        h = gm1
+                        if gm2 < np.inf and g < np.inf:
+                            c = gm2 - 2.0 * gm1 + g
+                            if c > 0.0:
+                                tt = 0.5 * (gm2 - g) / c
+                                if tt > 0.5:
+                                    tt = 0.5
+                                elif tt < -0.5:
+                                    tt = -0.5
+                                hr = gm1 - 0.25 * (gm2 - g) * tt
+                                if hr < h:
+                                    h = hr
+                        if h < best:
+                            best = h
+                            jj = j - 1
+                            tj = ((yp + A[jj] * cf + r[jj] * sf) - y0) / dy
+                            ij = int(tj)
+                            fj = tj - ij
+                            sl = dzs[o0 + ij] + fj * (dzs[o0 + ij + 1] - dzs[o0 + ij])
+                            if not np.isfinite(sl):
+                                sl = 0.0
+                            dbest = A[jj] * cf + r[jj] * sf - sl * (r[jj] * cf - A[jj] * sf)
+                    gm2 = gm1
+                    gm1 = g
+        out_h[p] = best
+        out_d[p] = dbest
+
+
 def _packed_surfaces(sg: "SideGeometry"):
     """The vertical rail parts' surfaces as concatenated arrays (cached on sg)."""
     cache = sg.__dict__.get("_packed")
@@ -915,6 +1140,16 @@ def _packed_surfaces(sg: "SideGeometry"):
     return cache
 
 
+def _packed_ranges(sg: "SideGeometry"):
+    """:func:`_range_tables` of :func:`_packed_surfaces` (cached on sg)."""
+    cache = sg.__dict__.get("_ranges")
+    if cache is None:
+        _, _, offs, zs, _ = _packed_surfaces(sg)
+        cache = _range_tables(np.ascontiguousarray(zs, float), offs)
+        sg.__dict__["_ranges"] = cache
+    return cache
+
+
 def min_vertical_gap(sg: SideGeometry, y, phi, psi):
     """Deepest vertical gap of one side with the wheelset centre at height 0.
 
@@ -926,8 +1161,9 @@ def min_vertical_gap(sg: SideGeometry, y, phi, psi):
     if not np.any(psi != 0):
         h = np.empty(y.size)
         d = np.empty(y.size)
-        _min_gap_no_yaw(np.ascontiguousarray(y, float), np.ascontiguousarray(phi, float),
-                        sg.circles.A, sg.circles.r, *_packed_surfaces(sg), h, d)
+        _min_gap_pruned(np.ascontiguousarray(y, float), np.ascontiguousarray(phi, float),
+                        sg.circles.A, sg.circles.r, *_packed_surfaces(sg), *_packed_ranges(sg),
+                        MIN_GAP_BLOCK, _circle_blocks(sg.circles, MIN_GAP_BLOCK), h, d)
         return h, d
     zc = np.zeros_like(y)
     best = np.full(y.shape, np.inf)

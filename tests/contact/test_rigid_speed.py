@@ -6,6 +6,9 @@ reference path, bit for bit (tolerance 0).
   (tests/contact/rigid_reference.py) is the former kernel that computed them again
   for every part.  The deepest gap and its lever must be
   the same bits.
+* ``_min_gap_pruned`` (what ``min_vertical_gap`` uses) visits only the blocks of
+  wheel circles whose lower bound can reach the deepest gap: the bits of
+  ``_min_gap_no_yaw`` at every block size.
 * ``rigid_roll`` is the roll of ``solve_rigid`` without the contact candidates (a
   table build task's warm-up section needs only its roll).
 * The gap-field kernel visits only the wheel circles over the rail grid (bisection
@@ -28,7 +31,8 @@ import pytest
 
 import simcore.contact.geometry as G
 import simcore.contact.track_tables as tt
-from simcore.contact.geometry import (_min_gap_no_yaw, _packed_surfaces, rigid_roll,
+from simcore.contact.geometry import (_circle_blocks, _min_gap_no_yaw, _min_gap_pruned,
+                                      _packed_ranges, _packed_surfaces, rigid_roll,
                                       side_geometry, side_params, solve_rigid)
 from simcore.contact.wheelset import Wheelset, make_wheel
 from simcore.profiles.catalogue import get_profile
@@ -76,6 +80,22 @@ def test_min_gap_kernel_gives_the_reference_kernels_bits(route_and_wheelset):
             assert np.isfinite(h0).mean() > 0.5      # mostly over a rail: a real test
             np.testing.assert_array_equal(h, h0, err_msg=f"s={s} {side}")
             np.testing.assert_array_equal(d, d0, err_msg=f"s={s} {side}")
+            # the pruned kernel min_vertical_gap uses, at several block sizes
+            for block in (G.MIN_GAP_BLOCK, 5, 64):
+                hp, dp = np.empty(y.size), np.empty(y.size)
+                _min_gap_pruned(ys, ph, sg.circles.A, sg.circles.r, *packed,
+                                *_packed_ranges(sg), block, _circle_blocks(sg.circles, block),
+                                hp, dp)
+                np.testing.assert_array_equal(hp, h0, err_msg=f"s={s} {side} {block}")
+                np.testing.assert_array_equal(dp, d0, err_msg=f"s={s} {side} {block}")
+            # and on the rolls of the Newton's last steps (small, near the rigid roll)
+            ph2 = np.ascontiguousarray(side_params(side, y, rng.uniform(-4e-3, 4e-3, y.size),
+                                                   np.zeros_like(y))[1])
+            h2, d2 = np.empty(y.size), np.empty(y.size)
+            _min_gap_no_yaw(ys, ph2, sg.circles.A, sg.circles.r, *packed, h0, d0)
+            h2, d2 = G.min_vertical_gap(sg, ys, ph2, np.zeros_like(ys))
+            np.testing.assert_array_equal(h2, h0, err_msg=f"s={s} {side} small roll")
+            np.testing.assert_array_equal(d2, d0, err_msg=f"s={s} {side} small roll")
 
 
 def test_rigid_roll_is_the_roll_of_solve_rigid(route_and_wheelset):
