@@ -953,19 +953,36 @@ def _circle_blocks(circles: "WheelCircles", block: int):
     """Per block of ``block`` wheel circles and the one on each side of it (whose gaps
     enter its minimum test and parabola): the least and largest ``A`` and ``r``,
     arrays (4, blocks) (cached on ``circles``)."""
-    key = ("_blocks", block)
+    key = f"_blocks{block}"
     cache = circles.__dict__.get(key)
     if cache is None:
-        A = np.asarray(circles.A, float)
-        r = np.asarray(circles.r, float)
-        J = A.size
-        nb = (J + block - 1) // block
-        cache = np.empty((4, nb))
-        for b in range(nb):
-            sl = slice(max(b * block - 1, 0), min((b + 1) * block, J - 1) + 1)
-            cache[:, b] = (A[sl].min(), A[sl].max(), r[sl].min(), r[sl].max())
+        cache = _block_extents(np.ascontiguousarray(circles.A, float),
+                               np.ascontiguousarray(circles.r, float), int(block))
         circles.__dict__[key] = cache
     return cache
+
+
+@njit(cache=True)
+def _block_extents(A, r, block):
+    """:func:`_circle_blocks`, compiled."""
+    J = A.size
+    nb = (J + block - 1) // block
+    out = np.empty((4, nb))
+    for b in range(nb):
+        a0 = np.inf
+        a1 = -np.inf
+        r0 = np.inf
+        r1 = -np.inf
+        for j in range(max(b * block - 1, 0), min((b + 1) * block, J - 1) + 1):
+            a0 = min(a0, A[j])
+            a1 = max(a1, A[j])
+            r0 = min(r0, r[j])
+            r1 = max(r1, r[j])
+        out[0, b] = a0
+        out[1, b] = a1
+        out[2, b] = r0
+        out[3, b] = r1
+    return out
 
 
 @njit(cache=True)
