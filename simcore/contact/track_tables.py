@@ -486,13 +486,16 @@ def assemble_rows(rows, names, n_y: int):
     """
     K = max(f.shape[2] for f, *_ in rows)
     Nu = len(rows)
-    fields = np.full((2, Nu, n_y, K, NFIELD), np.nan, FIELD_DTYPE)
+    # each row's slots are written once: its own, then NaN padding (not a NaN fill
+    # of the whole array first; the same values)
+    fields = np.empty((2, Nu, n_y, K, NFIELD), FIELD_DTYPE)
     part = np.full((2, Nu, n_y, K), -1, np.int16)
     zc = np.empty((Nu, n_y))
     roll = np.empty((Nu, n_y))
     for u, (f, pidx, where, z_, r_) in enumerate(rows):
         k = f.shape[2]
         fields[:, u, :, :k] = f
+        fields[:, u, :, k:] = np.nan
         for side in (0, 1):
             glob = np.array([names[side].index(n) for n in where[side]] or [-1], np.int16)
             pi = pidx[side]
