@@ -9,7 +9,7 @@ part, and per ``--bin`` m of each wheelset's own s (relative to the switch toe).
 ``--numerics JSON`` is merged into every run's numerics (a diagnostic variant, e.g.
 ``{"contact_damping": 1.0}``); ``--wheel ws1.right --from A --to B`` prints that wheel's
 samples (s relative to the toe) with each patch (rail part, N, penetration, wheel and rail
-coordinates, contact angle, dissipation)::
+coordinates, contact angle, dissipation), with ``--scan`` also the look-up held still there::
 
     NUMBA_CACHE_DIR=... nice -n 10 .venv/bin/python benchmarks/conv_diagnose.py \\
         --turnout uk_56e1_r245_1_9_25 --route through --direction facing --speed 40 \\
@@ -29,7 +29,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
-def run(case: dict, dt: float, table_points: int, spacing: float, cache: str, extra=None):
+def run(case: dict, dt: float, table_points: int, spacing: float, cache: str, extra=None,
+        spacing_out=None):
     import convergence as cv
 
     from simcore.analyses import turnout_pass as tp
@@ -47,6 +48,8 @@ def run(case: dict, dt: float, table_points: int, spacing: float, cache: str, ex
         num = {"time_step": dt, "table_points": table_points, "section_spacing": spacing,
                "section_placement": "design", "contact_damping": 0.0, **(extra or {})}
         d = cv.scenario(case, num)
+        if spacing_out:
+            d["output"]["sample_spacing"] = spacing_out
         c0 = time.process_time()
         res = tp.simulate(tp.TurnoutPassCase.model_validate(d), cache_dir=cache)
         cpu = time.process_time() - c0
@@ -77,10 +80,14 @@ def main() -> None:
     p.add_argument("--cache", required=True)
     p.add_argument("--numerics", help="JSON merged into every run's numerics (a variant)")
     p.add_argument("--track", default="rigid", choices=("rigid", "moving", "moving_mass"))
+    p.add_argument("--sample-spacing", type=float, help="output sample spacing [m]")
     p.add_argument("--bin", type=float, default=2.0)
     p.add_argument("--wheel")
     p.add_argument("--from", dest="s_from", type=float)
     p.add_argument("--to", dest="s_to", type=float)
+    p.add_argument("--scan", action="store_true", help="with --wheel: the look-up held "
+                   "still over --from..--to at the first sample's state "
+                   "(flag_patches.held_scan)")
     args = p.parse_args()
     import convergence as cv
 
@@ -93,7 +100,8 @@ def main() -> None:
     bins_all = {}
     for dt in (float(x) for x in args.dts.split(",")):
         res, rec, setup, cpu = run(case, dt, args.table_points, args.section_spacing, args.cache,
-                                    json.loads(args.numerics) if args.numerics else None)
+                                    json.loads(args.numerics) if args.numerics else None,
+                                    args.sample_spacing)
         h = cv.headline(res)
         kp = {k: float(v) for k, v in res.summary["turnout"].get("key_points", {}).items()
               if isinstance(v, (int, float))}
@@ -140,6 +148,11 @@ def main() -> None:
             w = int(args.wheel[2]) - 1
             sd = 0 if args.wheel.endswith("left") else 1
             m = (srel[:, w] >= args.s_from) & (srel[:, w] <= args.s_to)
+            if args.scan:
+                from flag_patches import held_scan
+
+                held_scan(setup, rec, int(np.flatnonzero(m)[0]), w, sd, args.s_from + toe,
+                          args.s_to + toe)
             for i in np.flatnonzero(m):
                 pats = []
                 for k in range(rec.patch.shape[3]):
