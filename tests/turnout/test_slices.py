@@ -390,3 +390,29 @@ def test_slice_file_interpolation_setting_is_kept(tmp_path):
     assert read_slcs(f, orientation=orient).interpolation == "spline"
     f.write_text(f.read_text().replace(" 1 U_INTPOL", " 2 U_INTPOL"))
     assert read_slcs(f, orientation=orient).interpolation == "approximate"
+
+
+@pytest.mark.xfail(strict=True, reason="the feature-aligned interpolation between two UK "
+                   "crossing slices whose part extents differ dips below both (nose at "
+                   "u 1.714..1.732 m, the crossing-side rail at u -0.616..-0.569 m): the "
+                   "contact tables' section between them loses the wheel's nose contact "
+                   "(docs/validation.md, 'Convergence matrix on the rigid track')")
+def test_uk_interpolated_tops_do_not_dip_below_both_neighbouring_slices(build, sc_dir):
+    # between two measured slices the interpolated part may not invent a hollow: its
+    # top at the interval's midpoint stays within 0.05 mm of the lower slice top
+    # (measured before a fix: 0.38 mm on the nose, 0.16 and 0.55 mm on the rail)
+    t = build("uk_56e1_r245_1_9_25")
+    route = t.route("through")
+    us = [sl.s for sl in t.model.sections.sides["right"].sets[0].slices]
+
+    def tops(s):
+        return {p.name: placed_points(p)[1].max() for p in route.section(s).right.parts}
+
+    dips = []
+    for ua, ub in zip(us[:-1], us[1:]):
+        a, b = ua + 75.0, ub + 75.0
+        ta, tb, tm = tops(a + 1e-6), tops(b - 1e-6), tops(0.5 * (a + b))
+        for name, z in tm.items():
+            if name in ta and name in tb and min(ta[name], tb[name]) - z > 5e-5:
+                dips.append((ua, ub, name, min(ta[name], tb[name]) - z))
+    assert dips == []
