@@ -62,3 +62,34 @@ def test_halving_the_step_in_the_facing_switch_keeps_the_peak_forces_and_energy(
     # the leading wheel is on its flange against the switch rail (two-point
     # contact, the case that aliased): a large lateral force
     assert y0 > 0.3 * max(max(w) for w in base.summary["static"]["wheel_loads"])
+
+
+def _trailing_toe_window():
+    """The CN60 1:12 diverging route run trailing, 6 m before to 2 m past the switch toe
+    (run coordinates), with its CRH2 car: the stock rail takes the leading wheelset over
+    at the toe and pushes it across (flange at about 71 deg)."""
+    from simcore.analyses.turnout_pass import TurnoutPassCase
+
+    d = {"turnout": {"catalogue": "cn60_350_1_12", "route": "diverging",
+                     "direction": "trailing"},
+         "vehicle": {"catalogue": "crh2_emu_car"}, "speed_kmh": 40.0}
+    toe = TurnoutPassCase.model_validate({**FAST_CASE, **d}).turnout.build() \
+        .key_points["switch_toe"]
+    return {**d, "run_from": toe - 6.0, "run_to": toe + 2.0}
+
+
+FAST_CASE = {"output": {"figures": False}}
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="the implicit step takes each contact's penetration "
+                   "at the step's start position along the track (kernels.local_newton): "
+                   "the stock rail's closing over the step, V h dpen/ds, is missed, a "
+                   "first-order error in the normal force (docs/validation.md, 'Convergence "
+                   "matrix on the rigid track', 1.)")
+def test_halving_the_step_at_a_trailing_switch_toe_keeps_the_peak_lateral_force():
+    base, half = _pair(_trailing_toe_window())
+    (_, y0, _), (_, y1, _) = _headline(base), _headline(half)
+    # the leading wheel flanges on the stock rail at the toe: a large lateral force
+    assert y0 > 0.3 * max(max(w) for w in base.summary["static"]["wheel_loads"])
+    assert y1 == pytest.approx(y0, rel=0.10)
