@@ -9,7 +9,11 @@ wheelset oscillates at about 170 Hz on the stiff two-point contact, sampled at
 167 Hz (30 km/h, 0.05 m), and the samples aliased into the 20 Hz band
 (measured with point samples: filtered peak Y changed 14.9 % in the switch
 window, 127.8 -> 146.9 kN, and 12.8 % at the nose; with the interval means of
-the record, simcore.dynamics.kernels.run_chunk: 0.9 % and 2.5 %)."""
+the record, simcore.dynamics.kernels.run_chunk: 0.9 % and 2.5 %).
+
+A trailing move through the CN60 1:12 switch toe does not converge yet (strict xfail): the
+implicit step's penetration misses the stock rail's closing over the step, a first-order
+error in the normal force."""
 
 from __future__ import annotations
 
@@ -64,6 +68,10 @@ def test_halving_the_step_in_the_facing_switch_keeps_the_peak_forces_and_energy(
     assert y0 > 0.3 * max(max(w) for w in base.summary["static"]["wheel_loads"])
 
 
+#: the least a case needs to build its route (for the key points)
+FAST_CASE = {"output": {"figures": False}}
+
+
 def _trailing_toe_window():
     """The CN60 1:12 diverging route run trailing, 6 m before to 2 m past the switch toe
     (run coordinates), with its CRH2 car: the stock rail takes the leading wheelset over
@@ -76,9 +84,6 @@ def _trailing_toe_window():
     toe = TurnoutPassCase.model_validate({**FAST_CASE, **d}).turnout.build() \
         .key_points["switch_toe"]
     return {**d, "run_from": toe - 6.0, "run_to": toe + 2.0}
-
-
-FAST_CASE = {"output": {"figures": False}}
 
 
 @pytest.mark.slow
