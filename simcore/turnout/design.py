@@ -24,12 +24,14 @@ from __future__ import annotations
 
 import itertools
 import math
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from simcore.errors import ProfileError
+from simcore.datafiles import read_catalogue_document
+from simcore.errors import ProfileError, TurnoutDataError
 from simcore.profiles.spec import ProfileSpec
 from simcore.profiles.standard.inclination import parse_inclination
 from simcore.profiles.standard.rails import canonical_rail_name
@@ -62,6 +64,41 @@ def _f(default, unit: str, source: str, description: str, **kw):
 
 
 Table = list[tuple[float, float]]
+
+#: Folder of the turnout design tables kept as data (``<id>.json``, format
+#: :data:`TABLE_FORMAT`): the wing raises below.
+TABLES_DIR = Path(__file__).resolve().parent / "tables"
+TABLE_FORMAT = "turnout-wear/turnout-table/1"
+_TABLE_KEYS = ("format", "id", "description", "source", "unit", "crossing_ratio", "rows")
+_WING_TABLE_RATIOS: dict[str, float] = {}
+
+
+def _wing_table_file(name: str) -> Table:
+    """The rows ``(u [m], raise [m])`` of the wing-raise table ``TABLES_DIR/<name>.json``
+    (read through :func:`simcore.datafiles.read_catalogue_document`); its crossing ratio
+    goes to ``_WING_TABLE_RATIOS``.  Raises TurnoutDataError for a malformed file."""
+    path = TABLES_DIR / f"{name}.json"
+
+    def fail(where: str, reason: str):
+        raise TurnoutDataError(path.name, where, reason)
+
+    doc = read_catalogue_document(path, _TABLE_KEYS, TABLE_FORMAT, fail)
+    rows = doc["rows"]
+    if (not isinstance(rows, list) or len(rows) < 2
+            or not all(isinstance(r, list) and len(r) == 2 for r in rows)):
+        fail("rows", "must be a list of at least two [u, raise] pairs")
+    try:
+        table = [(float(u), float(v)) for u, v in rows]
+    except (TypeError, ValueError):
+        fail("rows", "must hold numbers")
+    if any(b[0] <= a[0] for a, b in zip(table, table[1:])):
+        fail("rows", "u must increase strictly")
+    ratio = doc["crossing_ratio"]
+    if not isinstance(ratio, (int, float)) or isinstance(ratio, bool) or ratio <= 0:
+        fail("crossing_ratio", "must be a positive number")
+    _WING_TABLE_RATIOS[name] = float(ratio)
+    return table
+
 
 # -- default tables (U unless marked) ------------------------------------------
 
@@ -122,9 +159,9 @@ UK_CHECK_HALF_LENGTH = 2.85
 #: `uk_crossing.slcs` [CONTACT2025]: 1.6 mm from
 #: u = -0.64 m, 3.35 mm between u = 0.01 and 0.62 m, level again by 2.0 m),
 #: for a 1:9.25 crossing; available as ``wing_raise="uk"`` (scaled by n/9.25).
-UK_WING_RAISE: Table = [(-0.74, 0.0), (-0.64, 0.0016), (-0.10, 0.0016), (0.01, 0.00335),
-                        (0.62, 0.00335), (2.0, 0.0)]
-UK_CROSSING_RATIO = 9.25
+#: Kept as data: ``tables/uk_wing_raise.json``.
+UK_WING_RAISE: Table = _wing_table_file("uk_wing_raise")
+UK_CROSSING_RATIO = _WING_TABLE_RATIOS["uk_wing_raise"]
 
 #: Wing-rail raise [m] of a movable nose against the distance from the theoretical
 #: crossing point [m] (C, this model, for a 1:12 crossing with a 12 mm nose tip and
@@ -148,35 +185,9 @@ UK_CROSSING_RATIO = 9.25
 #: model's stand-in wheel, not a manufacturer's drawing: U as a real crossing's
 #: heights).  Raising wing rails is the practice of fixed crossings too (the UK
 #: crossing's 3.35 mm, :data:`UK_WING_RAISE`, C from its slices [CONTACT2025]).
-MOVABLE_WING_RAISE: Table = [
-    (-0.194, 0.0000000), (-0.144, 0.0000000), (-0.134, 0.0000012), (-0.124, 0.0000043),
-    (-0.114, 0.0000092), (-0.104, 0.0000163), (-0.094, 0.0000250), (-0.084, 0.0000356),
-    (-0.074, 0.0000477), (-0.064, 0.0000613), (-0.054, 0.0000765), (-0.044, 0.0000927),
-    (-0.034, 0.0001101), (-0.024, 0.0001283), (-0.014, 0.0001474), (-0.004, 0.0001672),
-    (0.006, 0.0001873), (0.016, 0.0002077), (0.026, 0.0002283), (0.036, 0.0002488),
-    (0.046, 0.0002691), (0.056, 0.0002891), (0.066, 0.0003063), (0.076, 0.0003194),
-    (0.086, 0.0003303), (0.096, 0.0003397), (0.106, 0.0003481), (0.116, 0.0003558),
-    (0.126, 0.0003630), (0.136, 0.0003699), (0.146, 0.0003767), (0.156, 0.0003835),
-    (0.166, 0.0003904), (0.176, 0.0003976), (0.186, 0.0004051), (0.196, 0.0004131),
-    (0.206, 0.0004217), (0.216, 0.0004310), (0.226, 0.0004410), (0.236, 0.0004518),
-    (0.246, 0.0004635), (0.256, 0.0004761), (0.266, 0.0004897), (0.276, 0.0005043),
-    (0.286, 0.0005200), (0.296, 0.0005367), (0.306, 0.0005545), (0.316, 0.0005735),
-    (0.326, 0.0005937), (0.336, 0.0006151), (0.346, 0.0006377), (0.356, 0.0006615),
-    (0.366, 0.0006866), (0.376, 0.0007130), (0.386, 0.0007409), (0.396, 0.0007710),
-    (0.406, 0.0008035), (0.416, 0.0008384), (0.426, 0.0008758), (0.436, 0.0009156),
-    (0.446, 0.0009579), (0.456, 0.0010027), (0.466, 0.0010499), (0.476, 0.0010994),
-    (0.486, 0.0011513), (0.496, 0.0012044), (0.506, 0.0012575), (0.516, 0.0013106),
-    (0.526, 0.0013635), (0.536, 0.0014164), (0.546, 0.0014693), (0.556, 0.0015221),
-    (0.566, 0.0015748), (0.576, 0.0016261), (0.586, 0.0016749), (0.596, 0.0017209),
-    (0.606, 0.0017644), (0.616, 0.0018052), (0.626, 0.0018434), (0.636, 0.0018790),
-    (0.646, 0.0019119), (0.656, 0.0019422), (0.666, 0.0019698), (0.676, 0.0019949),
-    (0.686, 0.0020172), (0.696, 0.0020370), (0.706, 0.0020541), (0.716, 0.0020686),
-    (0.726, 0.0020805), (0.736, 0.0020897), (0.746, 0.0020963), (0.756, 0.0021002),
-    (0.766, 0.0021015), (0.966, 0.0021015), (1.066, 0.0020501), (1.166, 0.0019009),
-    (1.266, 0.0016684), (1.366, 0.0013755), (1.466, 0.0010508), (1.566, 0.0007261),
-    (1.666, 0.0004331), (1.766, 0.0002007), (1.866, 0.0000514), (1.966, 0.0000000),
-]
-MOVABLE_WING_RAISE_RATIO = 12.0
+#: Kept as data: ``tables/movable_wing_raise.json``.
+MOVABLE_WING_RAISE: Table = _wing_table_file("movable_wing_raise")
+MOVABLE_WING_RAISE_RATIO = _WING_TABLE_RATIOS["movable_wing_raise"]
 
 
 class MeasuredSection(BaseModel):
