@@ -70,6 +70,7 @@ FADE = 1.0          # then faded to zero over [m]
 STEP_U = 0.02       # wing-raise table spacing [m]
 STEP_W = 0.002      # nose-height table spacing [m]
 OUT_OF_REACH = 0.02  # lowering of the rail left out of a trace [m]
+HAND_OVER_DIP = 0.0005  # the nose takes the wheel within this of the level (rail) [m]
 
 
 def _wheelset(radius: float):
@@ -93,7 +94,9 @@ def trace(entry: str, route: str, tip_key: str, radius: float, overrides: dict,
     tip = kp[tip_key]
     kn = kp.get(tip_key.replace("nose_tip", "knuckle"), tip - 0.5)
     if ss is None:
-        ss = np.arange(kn - BEFORE, tip + AFTER + 1e-9, STEP)
+        # a trailing move meets the nose before the knuckle: the window is mirrored
+        ss = (np.arange(kn - BEFORE, tip + AFTER + 1e-9, STEP) if kn < tip
+              else np.arange(tip - AFTER, kn + BEFORE + 1e-9, STEP))
     z = np.empty((len(ss), len(ys)))
     w = np.full(len(ss), np.nan)
     for i, s in enumerate(ss):
@@ -111,6 +114,8 @@ def metrics(ss: np.ndarray, z: np.ndarray, tip: float, start: float) -> list[dic
     """Per shift (columns of ``z``): dip below the height at ``start`` [m], height range
     [m], the largest concave / convex slope change over WINDOW [rad] and where (from the
     tip) [m], over ``start .. tip + AFTER``."""
+    if start > tip:   # trailing: measured in the mirrored direction (the same path)
+        ss, z, tip, start = -ss[::-1], z[::-1], -tip, -start
     keep = ss >= start - 1e-9
     ss, z = ss[keep], z[keep]
     w = max(1, int(round(WINDOW / STEP)))
@@ -140,7 +145,11 @@ def measure(entry, route, tip_key, radius, overrides, ys=SHIFTS):
     tip = kp[tip_key]
     kn = kp.get(tip_key.replace("nose_tip", "knuckle"))
     start = kn if kn is not None else tip - 0.5
-    return metrics(ss, z, tip, start)
+    ms = metrics(ss, z, tip, start)
+    if start > tip:   # positions from the tip in the direction of travel of the route
+        for m in ms:
+            m["at_concave"], m["at_convex"] = -m["at_concave"], -m["at_convex"]
+    return ms
 
 
 def derive(entry: str, route: str, tip_key: str, radius: float) -> dict:
@@ -153,49 +162,137 @@ def derive(entry: str, route: str, tip_key: str, radius: float) -> dict:
     tcp = kp[tip_key.replace("nose_tip", "theoretical_crossing_point")]
     if not kn < tip:
         raise SystemExit(f"{tip_key} of {route} is met trailing: derive on a facing crossing")
+    u_kn = kn - tcp
     wing_alone = {"nose_height_reduction": [(0.0, OUT_OF_REACH), (0.2, OUT_OF_REACH)],
                   "wing_raise": []}
-    u_kn = kn - tcp
     nose_alone = {"nose_height_reduction": [(0.0, 0.0), (0.2, 0.0)],
                   "wing_raise": [(u_kn - 0.02, 0.0), (u_kn, -OUT_OF_REACH),
                                  (10.0, -OUT_OF_REACH)]}
     ss, zw, _, _ = trace(entry, route, tip_key, radius, wing_alone)
     _, zn, w, _ = trace(entry, route, tip_key, radius, nose_alone, ss=ss)
-    i0 = int(np.argmin(np.abs(ss - kn)))
-    z0 = zw[i0]
-    dw, dn = 2.0 * (zw - z0), 2.0 * (zn - z0)
-    mid_w = 0.5 * (dw.max(axis=1) + dw.min(axis=1))
-    mid_n = 0.5 * (dn.max(axis=1) + dn.min(axis=1))
-    on_nose = np.isfinite(w)
-    k_T = int(np.argmax(on_nose & (mid_n >= 0.0)))
-    if not (on_nose[k_T] and mid_n[k_T] >= 0.0):
-        raise SystemExit("the unlowered nose never reaches the running level in the window")
+    return transfer_tables(ss, zw, zn, w, tip, kn, tcp)
+
+
+def _ramp(x, a, b):
+    """0 at ``x <= a``, 1 at ``x >= b``, a half-cosine between."""
+    f = np.clip((x - a) / max(b - a, 1e-9), 0.0, 1.0)
+    return 0.5 * (1.0 - np.cos(np.pi * f))
+
+
+class Traces:
+    """The two traces of a facing crossing in rail-level terms (module docstring)."""
+
+    def __init__(self, ss, zw, zn, w, tip, kn, tcp):
+        self.ss, self.w, self.tip, self.kn, self.tcp = ss, w, tip, kn, tcp
+        self.x = ss - tip
+        self.i0 = int(np.argmin(np.abs(ss - kn)))
+        z0 = zw[self.i0]
+        self.on = np.isfinite(w)
+        self.dw = 2.0 * (zw - z0)
+        self.dn = np.where(self.on[:, None], 2.0 * (zn - z0), -1.0)
+        self.z0 = z0
+        # the band's middle: the median on the wing (a wheel that has run off the wing's
+        # edge must not pull it), the middle of the range on the nose
+        self.mid_w = np.median(self.dw, axis=1)
+        self.mid_n = 0.5 * (self.dn.max(axis=1) + self.dn.min(axis=1))
+
+    def design(self, x_T, nose_relief, nose_relief_length, wing_relief, wing_relief_length):
+        """Wing raise ``R`` and nose lowering ``H`` [m] at each sample, and the target path
+        ``P`` (rail level, [m]) for a hand-over at ``x_T`` [m from the tip]."""
+        ss, x, i0 = self.ss, self.x, self.i0
+        k_T = int(np.argmin(np.abs(x - x_T)))
+        p_T = min(0.0, float(self.mid_n[k_T]))
+        g_T = (float((self.mid_n[k_T + 2] - self.mid_n[k_T - 2]) / (ss[k_T + 2] - ss[k_T - 2]))
+               if p_T < 0.0 else 0.0)
+        # level to the knuckle, a cubic to the hand-over meeting the unlowered nose's height
+        # and slope there (C1), then the nose's own height where it is below the level
+        x_a = float(ss[i0])
+        L = float(ss[k_T]) - x_a
+        t = np.clip((ss - x_a) / L, 0.0, 1.0)
+        P = np.where(ss < x_a, 0.0, p_T * (3 * t ** 2 - 2 * t ** 3) + g_T * L * (t ** 3 - t ** 2))
+        P = np.where(ss > ss[k_T], np.minimum(0.0, self.mid_n), P)
+        # the nose kept below the path by a relief that closes at the hand-over, the wing
+        # on it by a raise whose relief opens after it; then the raise is held and faded
+        e_n = nose_relief * (1.0 - _ramp(x, x[k_T] - nose_relief_length, x[k_T]))
+        e_w = wing_relief * _ramp(x, x[k_T], x[k_T] + wing_relief_length)
+        H = np.where(self.on, np.maximum(0.0, self.mid_n - P + e_n), 0.0)
+        R = np.maximum(0.0, P - self.mid_w - e_w)
+        k_2 = int(np.argmin(np.abs(x - (x[k_T] + wing_relief_length))))
+        R = np.where(x > x[k_2], R[k_2] * (1.0 - _ramp(x, x[k_2] + OVERLAP, x[k_2] + OVERLAP
+                                                         + FADE)), R)
+        return R, H, P, k_T, k_2
+
+    def paths(self, R, H):
+        """Centre heights [m] of the band by superposition: the higher of wing and nose."""
+        return self.z0 + 0.5 * np.maximum(self.dw + R[:, None], self.dn - H[:, None])
+
+
+def _score(tr: Traces, params) -> float:
+    """The band's worst slope change over WINDOW [rad] of the superposed paths from the
+    knuckle on, plus a penalty for a release of the wing past the wing's run-off."""
+    x_T, rn, ln, rw, lw = params
+    if not (0.0 < x_T < 0.3 and 0.0 <= rn < 0.005 and 0.02 <= ln < 0.3
+            and 0.0 <= rw < 0.005 and 0.02 <= lw < 0.2):
+        return 1.0
+    R, H, _, _, _ = tr.design(*params)
+    z = tr.paths(R, H)
+    ms = metrics(tr.ss, z, tr.tip, tr.kn)
+    return max(max(m["concave"], -m["convex"]) for m in ms)
+
+
+def optimise(tr: Traces):
+    """The hand-over parameters (x_T, nose relief, its length, wing relief, its length)
+    [m] with the smallest worst slope change of the band (Nelder-Mead from a few starts)."""
+    from scipy.optimize import minimize
+
+    best = None
+    for x_T in (0.06, 0.09, 0.12, 0.15):
+        for start in ((x_T, 0.0015, 0.10, 0.0010, 0.06), (x_T, 0.002, 0.15, 0.0015, 0.08)):
+            r = minimize(lambda p: _score(tr, p), np.array(start), method="Nelder-Mead",
+                         options={"xatol": 1e-4, "fatol": 1e-5, "maxiter": 400,
+                                  "initial_simplex": None})
+            if best is None or r.fun < best.fun:
+                best = r
+    return tuple(float(v) for v in best.x), float(best.fun)
+
+
+def transfer_tables(ss, zw, zn, w, tip, kn, tcp) -> dict:
+    """The tables from the two traces (module docstring): ``ss`` [m], centre heights
+    ``zw``, ``zn`` [m] (rows: ``ss``, columns: the shifts), nose width ``w`` [m] (NaN before
+    the nose), the tip, knuckle and theoretical crossing point [m of route s]."""
+    tr = Traces(ss, zw, zn, w, tip, kn, tcp)
+    params, score = optimise(tr)
+    R, H, P, k_T, k_2 = tr.design(*params)
     u = ss - tcp
-    u_T = float(u[k_T])
-    # wing raise: the band's middle kept level on the wing up to the hand-over
-    raise_u = np.maximum(0.0, -mid_w)
-    u_rows = np.round(np.arange(u[i0], u_T + 1e-9, STEP_U), 6)
+    i0 = tr.i0
+    # the raise against u up to its release, then held over OVERLAP and faded over FADE
+    u_2, r_2 = float(u[k_2]), float(R[k_2])
+    u_rows = np.round(np.arange(u[i0], u_2 - 0.25 * STEP_U, STEP_U), 6)
     r_rows = [(round(float(u[i0]) - STEP_U, 6), 0.0)]
-    r_rows += [(float(v), float(np.interp(v, u, raise_u))) for v in u_rows]
-    r_T = float(raise_u[k_T])
-    r_rows.append((round(u_T, 6), r_T))
-    r_rows.append((round(u_T + OVERLAP, 6), r_T))
-    for f in np.linspace(0.0, 1.0, 11)[1:]:
-        r_rows.append((round(u_T + OVERLAP + f * FADE, 6), r_T * 0.5 * (1.0 + np.cos(np.pi * f))))
+    r_rows += [(float(v), float(np.interp(v, u, R))) for v in u_rows]
+    r_rows += [(u_2, r_2), (u_2 + OVERLAP, r_2)]
+    r_rows += [(u_2 + OVERLAP + f * FADE, r_2 * 0.5 * (1.0 + np.cos(np.pi * f)))
+               for f in np.linspace(0.0, 1.0, 11)[1:]]
     r_rows = _monotone_rows(r_rows)
-    # nose height reduction against width: the two-head nose lowered onto the running level
-    low_x = np.maximum(0.0, mid_n)
-    wv, lv = w[on_nose], low_x[on_nose]
+    on = tr.on
+    wv, lv = w[on], H[on]
     order = np.argsort(wv)
     wv, lv = wv[order], lv[order]
     w_rows = np.round(np.arange(np.ceil(wv[0] / STEP_W) * STEP_W, wv[-1] + 1e-9, STEP_W), 6)
     h_rows = [(0.0, float(lv[0]))] + [(float(v), float(np.interp(v, wv, lv))) for v in w_rows]
     h_rows.append((round(float(w_rows[-1]) + 0.02, 6), 0.0))
     h_rows = _monotone_rows(h_rows)
-    return {"wing_raise": [[a, round(b, 6)] for a, b in r_rows],
+    # drop the trailing zero rows but one
+    while len(h_rows) > 2 and h_rows[-2][1] <= 0.0 and h_rows[-1][1] <= 0.0:
+        h_rows.pop(-2)
+    return {"wing_raise": [[a, round(max(0.0, b), 6)] for a, b in r_rows],
             "nose_height_reduction": [[a, round(max(0.0, b), 6)] for a, b in h_rows],
-            "hand_over": {"u_m": u_T, "x_from_tip_m": float(ss[k_T] - tip),
-                          "nose_width_m": float(w[k_T]), "raise_m": r_T}}
+            "hand_over": {"x_from_tip_m": round(float(tr.x[k_T]), 4),
+                          "nose_width_m": round(float(w[k_T]), 5),
+                          "raise_m": round(float(R[k_T]), 6),
+                          "path_at_rail_m": round(float(P[k_T]), 6),
+                          "params": [round(v, 5) for v in params],
+                          "superposed_worst_kink_rad": round(score, 5)}}
 
 
 def _monotone_rows(rows):
