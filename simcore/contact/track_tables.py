@@ -95,8 +95,10 @@ FIELD_DTYPE = np.float32
 #: 12: S1002 sections blended to meet in value and slope at their joins;
 #: 13: Hertz constants from the transverse curvatures averaged over the patch width;
 #: 14: the movable nose's wing rails raised (wing_raise "movable", cn_no12_movable);
-#:     narrow fixed noses with a planed crown (sections.nose_crown).
-TABLE_FORMAT = 14
+#:     narrow fixed noses with a planed crown (sections.nose_crown);
+#: 15: the fixed crossings' wing raise and nose height reduction derived by the trace
+#:     principle (benchmarks/crossing_transfer.py) in the catalogue entries.
+TABLE_FORMAT = 15
 
 
 @dataclass
