@@ -69,6 +69,7 @@ OVERLAP = 0.10      # the raise held past the hand-over [m]
 FADE = 1.0          # then faded to zero over [m]
 STEP_U = 0.02       # wing-raise table spacing [m]
 STEP_W = 0.002      # nose-height table spacing [m]
+KNUCKLE_CLEAR = 0.06  # the score starts this far past the knuckle [m]
 OUT_OF_REACH = 0.02  # lowering of the rail left out of a trace [m]
 HAND_OVER_DIP = 0.0005  # the nose takes the wheel within this of the level (rail) [m]
 
@@ -228,31 +229,36 @@ class Traces:
 
 
 def _score(tr: Traces, params) -> float:
-    """The band's worst slope change over WINDOW [rad] of the superposed paths from the
-    knuckle on, plus a penalty for a release of the wing past the wing's run-off."""
+    """The band's worst slope change over WINDOW [rad] of the superposed paths from
+    KNUCKLE_CLEAR past the knuckle on (the knuckle's own kink is the plan's, not the
+    transfer's), plus a tenth of the band's mean (so that equal worst cases are told apart
+    by the others); 1 outside the parameters' range."""
     x_T, rn, ln, rw, lw = params
     if not (0.0 < x_T < 0.3 and 0.0 <= rn < 0.005 and 0.02 <= ln < 0.3
             and 0.0 <= rw < 0.005 and 0.02 <= lw < 0.2):
         return 1.0
     R, H, _, _, _ = tr.design(*params)
     z = tr.paths(R, H)
-    ms = metrics(tr.ss, z, tr.tip, tr.kn)
-    return max(max(m["concave"], -m["convex"]) for m in ms)
+    ms = metrics(tr.ss, z, tr.tip, tr.kn + KNUCKLE_CLEAR)
+    worst = [max(m["concave"], -m["convex"]) for m in ms]
+    return max(worst) + 0.1 * float(np.mean(worst))
 
 
 def optimise(tr: Traces):
     """The hand-over parameters (x_T, nose relief, its length, wing relief, its length)
-    [m] with the smallest worst slope change of the band (Nelder-Mead from a few starts)."""
+    [m] with the smallest worst slope change of the band (Nelder-Mead from 54 starts; the
+    first of equal optima is kept)."""
     from scipy.optimize import minimize
 
     best = None
-    for x_T in (0.06, 0.09, 0.12, 0.15):
-        for start in ((x_T, 0.0015, 0.10, 0.0010, 0.06), (x_T, 0.002, 0.15, 0.0015, 0.08)):
-            r = minimize(lambda p: _score(tr, p), np.array(start), method="Nelder-Mead",
-                         options={"xatol": 1e-4, "fatol": 1e-5, "maxiter": 400,
-                                  "initial_simplex": None})
-            if best is None or r.fun < best.fun:
-                best = r
+    for x_T in (0.06, 0.08, 0.10, 0.12, 0.14, 0.16):
+        for rn, ln in ((0.0015, 0.10), (0.0025, 0.15), (0.003, 0.25)):
+            for rw, lw in ((0.001, 0.06), (0.002, 0.10), (0.0005, 0.04)):
+                r = minimize(lambda p: _score(tr, p), np.array((x_T, rn, ln, rw, lw)),
+                             method="Nelder-Mead",
+                             options={"xatol": 1e-4, "fatol": 1e-5, "maxiter": 400})
+                if best is None or r.fun < best.fun - 1e-9:
+                    best = r
     return tuple(float(v) for v in best.x), float(best.fun)
 
 
