@@ -26,18 +26,29 @@ sections otherwise:
 With ``z_0(y)`` the centre height at the knuckle (the wheel still on the closure rail), a
 rail-level change on the crossing side moves the wheelset centre by about half of it (the
 wheelset rests on both rails), so the wing's deficit is ``d_w = 2 (z_w - z_0)`` and the
-nose's ``d_n = 2 (z_n - z_0)`` [m].  For each ``x`` the band's middle
-``m(x) = (max_y d + min_y d) / 2`` is what a level path needs (it halves the band's spread):
+nose's ``d_n = 2 (z_n - z_0)`` [m]; the band's middle is the median of ``d_w`` over the
+shifts (a wheel that has run off the wing's edge must not pull it) and the middle of the
+range of ``d_n``.  The path of every shift is, by superposition, ``z_0 + max(d_w + R,
+d_n - H) / 2`` for a wing raise ``R`` and a nose lowering ``H``.  The design
+(:meth:`Traces.design`), for a hand-over at ``x_T`` from the tip:
 
-* nose height reduction ``H(w) = max(0, m_n(x))`` against the nose width ``w(x)`` (at 14 mm
-  depth, as the design table): the nose is lowered exactly onto the running level where its
-  two-head shape would stand above it, and left as it is where it is lower (0 there);
-* wing raise ``R(u) = max(0, -m_w(x))`` against ``u = s - s_TCP`` (the distance from the
-  theoretical crossing point; the wing runs parallel to the other route, within 1:n^2 of
-  this) up to ``x_T``, where ``m_n`` first reaches 0 (the unlowered nose at the running
-  level: from there it carries the band's middle wheel), held on ``OVERLAP`` past it (both
-  rails at the level, no gap at the hand-over) and faded to zero over ``FADE`` with a
-  half-cosine (the wing is then below the wheel on the nose).
+* a target path ``P`` for the middle wheel: level to the knuckle, a cubic from there that
+  meets the unlowered nose's height and slope at ``x_T`` (C1), then the nose's own height
+  where it is below the level (the dip of the design is the unlowered nose's at ``x_T``);
+* the wing raise ``R = max(0, P - mid(d_w) - e_w)`` against ``u = s - s_TCP`` (the distance
+  from the theoretical crossing point; the wing runs parallel to the other route, within
+  1:n^2 of this), with a relief ``e_w`` that opens by a half-cosine from 0 at ``x_T`` to
+  ``wing_relief`` over ``wing_relief_length`` (the band's wheels leave the wing one after
+  the other, gently), then held ``OVERLAP`` and faded to zero over ``FADE`` (the wing is
+  then below the wheels on the nose);
+* the nose height reduction ``H = max(0, mid(d_n) - P + e_n)`` against the nose width
+  ``w(x)`` (14 mm depth, as the design table), with a relief ``e_n`` of ``nose_relief``
+  that closes by a half-cosine over ``nose_relief_length`` up to ``x_T`` (the narrow nose
+  stays below the wheels that the raised wing carries, and meets them gently).
+
+The five parameters are those with the smallest worst slope change over 30 mm of the
+band's superposed paths from ``KNUCKLE_CLEAR`` past the knuckle (:func:`optimise`,
+Nelder-Mead from 54 starts): a design choice of this model, scored on the geometry only.
 
 Tables are sampled every ``STEP_U`` of ``u`` and ``STEP_W`` of ``w``, rounded to 1 um.
 ``derive`` prints them as JSON ready for the catalogue entry's ``design`` (``wing_raise``,
