@@ -29,7 +29,11 @@ def _nose_tables():
     """Tables of the two sections 0.02 m apart (the crossing's spacing) at tip + 0.155
     and + 0.175 m on the diverging route's nose (left side): the second has a
     second nose contact 4.5 mm from the first on the wheel, the first has not."""
-    route = get_turnout("vampire_1_9_r190").route("diverging")
+    # the transfer the situation was met on: the default nose height reduction and no
+    # wing raise (the entry's derived transfer, benchmarks/crossing_transfer.py, moves
+    # the nose contacts; the look-up is what is tested here)
+    route = get_turnout("vampire_1_9_r190", wing_raise=[],
+                        nose_height_reduction=None).route("diverging")
     tip = route.key_points["nose_tip"]
     sections = [(s, route.section(s)) for s in (tip + 0.15545, tip + 0.17545)]
     wheel = make_wheel(get_profile("S1002"), 0.46)
