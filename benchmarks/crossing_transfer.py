@@ -295,8 +295,13 @@ def transfer_tables(ss, zw, zn, w, tip, kn, tcp) -> dict:
     wv, lv = w[on], H[on]
     order = np.argsort(wv)
     wv, lv = wv[order], lv[order]
-    w_rows = np.round(np.arange(np.ceil(wv[0] / STEP_W) * STEP_W, wv[-1] + 1e-9, STEP_W), 6)
-    h_rows = [(0.0, float(lv[0]))] + [(float(v), float(np.interp(v, wv, lv))) for v in w_rows]
+    # from the tip width (rounded down to the grid) on: a fixed nose's table is read as a
+    # monotone C1 interpolant (design.smooth_table_function), constant beyond its ends; a
+    # row far below the tip would flatten its slope at the first knot and bend the nose
+    # top there
+    w_rows = np.round(np.arange(np.floor(wv[0] / STEP_W + 1e-6) * STEP_W, wv[-1] + 1e-9,
+                                STEP_W), 6)
+    h_rows = [(float(v), float(np.interp(v, wv, lv))) for v in w_rows]
     h_rows.append((round(float(w_rows[-1]) + 0.02, 6), 0.0))
     h_rows = _monotone_rows(h_rows)
     # drop the trailing zero rows but one
