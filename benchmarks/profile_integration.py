@@ -106,23 +106,52 @@ def main() -> None:
             body_accel_forces(q, v, V, pos0, mass, inertia, geo, s_start + V * (t0 + k * dt),
                               ws_of_body, ws_r0, F)
 
-    @njit
-    def loop_lookup(n, q, tr, t0, s_start, dt, V, pos0, ws_body, ws_table, t_s, t_y0, t_dy,
-                    t_fields, t_part, t_sec, t_zc, t_roll, tol, K2):
-        cand = np.empty((K2, NFIELD))
-        cpart = np.empty(K2, np.int16)
-        cwt = np.empty(K2)
-        for k in range(n):
-            s_ref = s_start + V * (t0 + k * dt)
-            for w in range(ws_body.size):
-                b = ws_body[w]
-                ti = ws_table[w]
-                sw = s_ref + pos0[b, 0] + q[b, 0]
-                for side in range(2):
-                    sg = 1.0 if side == 0 else -1.0
-                    y_rel = q[b, 1] - (tr[w, 0] + sg * tr[w, 1 + side])
-                    lookup_faded(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti], t_sec[ti],
-                                 t_zc[ti], t_roll[ti], side, sw, y_rel, tol, cand, cpart, cwt)
+    # the look-up as contact_forces calls it: with its work arrays where the tree
+    # has lookup_faded_with (allocated once a step there), else lookup_faded
+    lookup_faded_with = getattr(kn, "lookup_faded_with", None)
+    if lookup_faded_with is None:
+        @njit
+        def loop_lookup(n, q, tr, t0, s_start, dt, V, pos0, ws_body, ws_table, t_s, t_y0,
+                        t_dy, t_fields, t_part, t_sec, t_zc, t_roll, tol, K2):
+            cand = np.empty((K2, NFIELD))
+            cpart = np.empty(K2, np.int16)
+            cwt = np.empty(K2)
+            for k in range(n):
+                s_ref = s_start + V * (t0 + k * dt)
+                for w in range(ws_body.size):
+                    b = ws_body[w]
+                    ti = ws_table[w]
+                    sw = s_ref + pos0[b, 0] + q[b, 0]
+                    for side in range(2):
+                        sg = 1.0 if side == 0 else -1.0
+                        y_rel = q[b, 1] - (tr[w, 0] + sg * tr[w, 1 + side])
+                        lookup_faded(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti], t_sec[ti],
+                                     t_zc[ti], t_roll[ti], side, sw, y_rel, tol, cand, cpart,
+                                     cwt)
+    else:
+        @njit
+        def loop_lookup(n, q, tr, t0, s_start, dt, V, pos0, ws_body, ws_table, t_s, t_y0,
+                        t_dy, t_fields, t_part, t_sec, t_zc, t_roll, tol, K2):
+            cand = np.empty((K2, NFIELD))
+            cpart = np.empty(K2, np.int16)
+            cwt = np.empty(K2)
+            Kt = t_fields.shape[4]
+            for k in range(n):
+                ab = np.empty((2, Kt, NFIELD))
+                pab = np.empty((2, Kt), np.int16)
+                match = np.empty(Kt, np.int64)
+                used_b = np.empty(Kt, np.bool_)
+                s_ref = s_start + V * (t0 + k * dt)
+                for w in range(ws_body.size):
+                    b = ws_body[w]
+                    ti = ws_table[w]
+                    sw = s_ref + pos0[b, 0] + q[b, 0]
+                    for side in range(2):
+                        sg = 1.0 if side == 0 else -1.0
+                        y_rel = q[b, 1] - (tr[w, 0] + sg * tr[w, 1 + side])
+                        lookup_faded_with(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti],
+                                          t_sec[ti], t_zc[ti], t_roll[ti], side, sw, y_rel, tol,
+                                          cand, cpart, cwt, ab, pab, match, used_b)
 
     @njit
     def loop_creep(n, rec, law, ktab, V, mu, G, lp0, lp1, lp2, lp3):

@@ -685,6 +685,39 @@ def _row_candidates(fields, part, zc_tab, roll_tab, side, i, j, fy, out, outpart
 
 
 @njit(cache=True, inline="always")
+def row_candidates_sparse(fields, part, zc_tab, roll_tab, side, i, j, fy, out, outpart, tol):
+    """:func:`_row_candidates` for a caller that reads a candidate's fields only where
+    ``outpart`` is a rail (>= 0): the fields of an empty slot (``outpart`` -1) are
+    left as they were instead of copied from the table (NaN there).  Every other
+    value is the same as :func:`_row_candidates`' (the same operations).  The tables
+    hold as many slots as the turnout's most contacts (9 in the catalogue's 1:9
+    R190 pass, of which 2.8 are filled on average), so most of the copying was of
+    empty slots (:func:`simcore.dynamics.kernels.lookup_faded_with`)."""
+    K = fields.shape[3]
+    zc = zc_tab[i, j] + fy * (zc_tab[i, j + 1] - zc_tab[i, j])
+    roll = roll_tab[i, j] + fy * (roll_tab[i, j + 1] - roll_tab[i, j])
+    for k in range(K):
+        p0 = part[side, i, j, k]
+        p1 = part[side, i, j + 1, k]
+        same = (p0 >= 0) and (p1 == p0) and \
+            abs(fields[side, i, j, k, F_YW] - fields[side, i, j + 1, k, F_YW]) <= tol
+        if same:
+            for f in range(NFIELD):
+                a = fields[side, i, j, k, f]
+                b = fields[side, i, j + 1, k, f]
+                out[k, f] = a + fy * (b - a)
+            outpart[k] = p0
+        else:
+            jj = j if fy < 0.5 else j + 1
+            pp = part[side, i, jj, k]
+            outpart[k] = pp
+            if pp >= 0:
+                for f in range(NFIELD):
+                    out[k, f] = fields[side, i, jj, k, f]
+    return zc, roll
+
+
+@njit(cache=True, inline="always")
 def match_candidates(a, pa, b, pb, only_part, tol):
     """Pair the candidates of two sections' rows: ``match[k]`` is the index in
     ``b`` of candidate ``k`` of ``a`` (-1: none).  Same rail part, nearest
@@ -697,6 +730,16 @@ def match_candidates(a, pa, b, pb, only_part, tol):
     K = a.shape[0]
     used_b = np.zeros(K, np.bool_)
     match = np.full(K, -1, np.int64)
+    match_candidates_into(a, pa, b, pb, only_part, tol, match, used_b)
+    return match, used_b
+
+
+@njit(cache=True, inline="always")
+def match_candidates_into(a, pa, b, pb, only_part, tol, match, used_b):
+    """:func:`match_candidates` into the caller's ``match`` (K,) int64 and
+    ``used_b`` (K,) bool, which must hold -1 and False on entry (the time step's
+    look-up reuses them instead of allocating two arrays per call)."""
+    K = a.shape[0]
     for sweep in range(2):
         lim = tol if sweep == 0 else S_BLEND
         for k in range(K):
@@ -714,7 +757,6 @@ def match_candidates(a, pa, b, pb, only_part, tol):
             if best >= 0:
                 used_b[best] = True
                 match[k] = best
-    return match, used_b
 
 
 @njit(cache=True)

@@ -41,7 +41,8 @@ from numba import njit
 from simcore.constants import GRAVITY
 from simcore.contact.track_tables import (
     F_C, F_A1, F_B1, F_DELTA, F_GAP, F_KFAC, F_LAT, F_LEVER, F_OFFY, F_R, F_Y, F_YR, F_YW, F_Z,
-    F_ZR, NFIELD, S_BLEND, _row_candidates, match_candidates)
+    F_ZR, NFIELD, S_BLEND, _row_candidates, match_candidates,
+    match_candidates_into, row_candidates_sparse)
 from simcore.dynamics.creep_kernels import creep_law_with, kalker_at
 # the per-patch record's columns (units in simcore.dynamics.patch_record);
 # re-exported here for callers that still import them from the kernels
@@ -168,33 +169,44 @@ def _point_pose_cached(q, i, pos0, d, bf):
 
 
 @njit(cache=True, inline="always")
-def _get_element_motion(q, v, s_ref, V, pos0, geo, a, b, da, db, point, bf):
+def _get_element_frame(q, s_ref, geo, a, b, point):
+    """The frame of a connection element: the track frame at its mid position ``se``
+    [m] (``s_ref`` plus the element's x offset ``point[0]``, plus the mean x of the
+    two bodies, or of body ``b`` alone for a track-fixed element ``a < 0``).
+    Returns ``(Xe, Ye, he, ke, ce, se)``: its origin [m], heading [rad], curvature
+    [1/m] and the cosine and sine of the heading."""
+    s0, ds, hd, Xg, Yg, kg = geo
+    if a >= 0:
+        s_e = s_ref + point[0] + 0.5 * (q[a, 0] + q[b, 0])
+    else:
+        s_e = s_ref + point[0]
+    Xe, Ye, he, ke = frame_at(s0, ds, hd, Xg, Yg, kg, s_e)
+    return Xe, Ye, he, ke, math.cos(he), math.sin(he)
+
+
+@njit(cache=True, inline="always")
+def _get_element_motion(q, v, V, pos0, a, b, da, db, point, bf, Xe, Ye, he, ke, ce, sne):
     """Deflection and deflection rate of a connection element in its own frame.
 
     The element joins point ``db`` [m] of body ``b`` to point ``da`` of body
     ``a`` (or, for ``a < 0``, to the track-fixed point ``point`` = (x offset,
-    y, z) [m]); its frame is the track frame at the element's mid position.
-    Returns ``(u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha,
-    hb, ce, se)``: relative displacement along, across and up [m], relative roll,
-    pitch and yaw [rad], their rates [m/s, rad/s] (frame-relative, the yaw
-    rate less ``V kappa`` of the frame), the headings [rad] of the
-    element frame and of the two bodies' frames, and the cosine and sine of
-    the element frame's heading.
+    y, z) [m]); its frame is the track frame at the element's mid position
+    (:func:`_get_element_frame`: origin ``Xe, Ye``, heading ``he``, curvature
+    ``ke``, ``ce, sne`` the heading's cosine and sine; for ``a < 0`` the track
+    frame at the track point, which is the same position).
+    Returns ``(u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, ha, hb)``:
+    relative displacement along, across and up [m], relative roll, pitch and yaw
+    [rad], their rates [m/s, rad/s] (frame-relative, the yaw rate less ``V kappa``
+    of the frame) and the headings [rad] of the two bodies' frames.
     """
-    s0, ds, hd, Xg, Yg, kg = geo
     Xb, Yb, Zb, hb, kb = _point_pose_cached(q, b, pos0, db, bf)
     if a >= 0:
         Xa, Ya, Za, ha, ka = _point_pose_cached(q, a, pos0, da, bf)
-        se = s_ref + point[0] + 0.5 * (q[a, 0] + q[b, 0])
     else:
-        se = s_ref + point[0]
-        Xt, Yt, ht, kt = frame_at(s0, ds, hd, Xg, Yg, kg, se)
-        Xa = Xt - math.sin(ht) * point[1]
-        Ya = Yt + math.cos(ht) * point[1]
+        Xa = Xe - sne * point[1]
+        Ya = Ye + ce * point[1]
         Za = point[2]
-        ha = ht
-    Xe, Ye, he, ke = frame_at(s0, ds, hd, Xg, Yg, kg, se)
-    ce, sne = math.cos(he), math.sin(he)
+        ha = he
     dX = Xb - Xa
     dY = Yb - Ya
     u0 = ce * dX + sne * dY
@@ -227,7 +239,7 @@ def _get_element_motion(q, v, s_ref, V, pos0, geo, a, b, da, db, point, bf):
         wr2 -= v[a, 5]
     else:
         wr2 -= V * ke
-    return u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha, hb, ce, sne
+    return u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, ha, hb
 
 
 @njit(cache=True, inline="always")
@@ -394,17 +406,49 @@ def element_forces(q, v, s_ref, V, pos0, geo, etype, ea, eb, epoint, eda, edb, e
     from the sines and cosines already at hand (the element frame's and
     :func:`body_frames`'), not two more trigonometric calls per body: the same
     rotation to round-off (about 1e-16 absolute).
+
+    An element between the same two bodies as the element before it and at the
+    same x offset has that element's frame (:func:`_get_element_frame`: a frame
+    look-up and two trigonometric calls less); at the same point (and body
+    offsets) its motion too: a suspension point's spring, damper and bump stops
+    follow one another (the container wagon's 66 elements have 38 distinct
+    points and 28 distinct frames).  The same operations on the same values:
+    bit-identical.
     """
     NE = etype.size
     bf = np.empty((pos0.shape[0], NBF))
     body_frames(q, s_ref, pos0, geo, bf)
+    # the element before's frame and motion (see the docstring: reused by the next
+    # element between the same bodies at the same x offset, or the same point)
+    pa_ = -2
+    pb_ = -2
+    px = np.nan
+    same_point = False
+    Xe = Ye = he = ke = ce = se = 0.0
+    u0 = u1 = u2 = r0 = r1 = r2 = w0 = w1 = w2 = wr0 = wr1 = wr2 = ha = hb = 0.0
     for e in range(NE):
         a = ea[e]
         b = eb[e]
         da = eda[e]
         db = edb[e]
-        (u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, he, ha, hb, ce,
-         se) = _get_element_motion(q, v, s_ref, V, pos0, geo, a, b, da, db, epoint[e], bf)
+        pt = epoint[e]
+        if e > 0 and a == pa_ and b == pb_ and pt[0] == px:
+            # same bodies, same x offset: the same element frame; at the same point
+            # (and body offsets) the same motion too
+            same_point = (pt[1] == epoint[e - 1, 1] and pt[2] == epoint[e - 1, 2]
+                          and da[0] == eda[e - 1, 0] and da[1] == eda[e - 1, 1]
+                          and da[2] == eda[e - 1, 2] and db[0] == edb[e - 1, 0]
+                          and db[1] == edb[e - 1, 1] and db[2] == edb[e - 1, 2])
+        else:
+            same_point = False
+            Xe, Ye, he, ke, ce, se = _get_element_frame(q, s_ref, geo, a, b, pt)
+            pa_ = a
+            pb_ = b
+            px = pt[0]
+        if not same_point:
+            (u0, u1, u2, r0, r1, r2, w0, w1, w2, wr0, wr1, wr2, ha,
+             hb) = _get_element_motion(q, v, V, pos0, a, b, da, db, pt, bf, Xe, Ye, he, ke, ce,
+                                       se)
         p = eparam[e]
         f0 = 0.0
         f1 = 0.0
@@ -692,6 +736,28 @@ def lookup_faded(s_grid, y0, dy, fields, part, sec, zc_tab, roll_tab, side, s, y
         Rigid wheelset height [m] and roll [rad] there; ``inside`` False when
         ``y`` is outside the table's lateral range.
     """
+    K = fields.shape[3]
+    return lookup_faded_with(s_grid, y0, dy, fields, part, sec, zc_tab, roll_tab, side, s, y,
+                             tol, out, outpart, weight, np.empty((2, K, NFIELD)),
+                             np.empty((2, K), np.int16), np.empty(K, np.int64),
+                             np.empty(K, np.bool_))
+
+
+@njit(cache=True)
+def lookup_faded_with(s_grid, y0, dy, fields, part, sec, zc_tab, roll_tab, side, s, y, tol, out,
+                      outpart, weight, ab, pab, match, used_b):
+    """:func:`lookup_faded` with the caller's work arrays: ``ab`` (2, K, NFIELD) and
+    ``pab`` (2, K) int16 for the two sections' candidates, ``match`` (K,) int64 and
+    ``used_b`` (K,) bool for their pairing (:func:`contact_forces` allocates them once
+    a step for its eight to sixteen look-ups instead of six arrays in each).
+
+    Where every candidate of both sections finds its match (plain track, and most
+    of a turnout), the candidates are the matched blends in the order of section
+    ``a``: the general path's result (no rail is faded, shifted or renamed then:
+    :func:`match_continuing_rails`, :func:`_unmatched_rails` and the rail-shift
+    test act on unmatched candidates only), taken without building its per-rail
+    arrays: the same bits.
+    """
     Ns = s_grid.size
     Ny = fields.shape[2]
     K = fields.shape[3]
@@ -721,16 +787,38 @@ def lookup_faded(s_grid, y0, dy, fields, part, sec, zc_tab, roll_tab, side, s, y
         for k in range(K):
             weight[k] = 1.0
         return zc, roll, True
-    a = np.empty((K, NFIELD))
-    b = np.empty((K, NFIELD))
-    pa = np.empty(K, np.int16)
-    pb = np.empty(K, np.int16)
-    za, ra = _row_candidates(fields, part, zc_tab, roll_tab, side, sec[i], j, fy, a, pa, tol)
-    zb, rb = _row_candidates(fields, part, zc_tab, roll_tab, side, sec[i + 1], j, fy, b, pb,
-                             tol)
+    a = ab[0]
+    b = ab[1]
+    pa = pab[0]
+    pb = pab[1]
+    # (a candidate's fields are read below only where its part is a rail)
+    za, ra = row_candidates_sparse(fields, part, zc_tab, roll_tab, side, sec[i], j, fy, a, pa,
+                                   tol)
+    zb, rb = row_candidates_sparse(fields, part, zc_tab, roll_tab, side, sec[i + 1], j, fy, b,
+                                   pb, tol)
     zc = za + fs * (zb - za)
     roll = ra + fs * (rb - ra)
-    match, used_b = match_candidates(a, pa, b, pb, -1, tol)
+    for k in range(K):
+        match[k] = -1
+        used_b[k] = False
+    match_candidates_into(a, pa, b, pb, -1, tol, match, used_b)
+    all_matched = True
+    for k in range(K):
+        if (pa[k] >= 0 and match[k] < 0) or (pb[k] >= 0 and not used_b[k]):
+            all_matched = False
+            break
+    if all_matched:
+        n = 0
+        for k in range(K):
+            if pa[k] < 0:
+                continue
+            best = match[k]
+            for f in range(NFIELD):
+                out[n, f] = a[k, f] + fs * (b[best, f] - a[k, f])
+            outpart[n] = pa[k]
+            weight[n] = 1.0
+            n += 1
+        return zc, roll, True
     # one rail under two part names (closure -> wing): one contact, blended
     cross = match_continuing_rails(a, pa, b, pb, match, used_b)
     # which rails each section has: a contact of a rail the other section lacks
@@ -896,7 +984,7 @@ def _get_penetration(cand, k, roll_s, zs, dr):
 
 
 @njit(cache=True, inline="always")
-def _get_gap_gradient(cand, k, lateral, delta, cd, sg):
+def _get_gap_gradient(cand, k, lateral, td, cd, sg):
     """Gradient of the gap over the wheelset's lateral, vertical and roll
     coordinates (track frame) and this side's rail lateral and vertical
     deflections, and the penetration per unit gap.
@@ -905,12 +993,12 @@ def _get_gap_gradient(cand, k, lateral, delta, cd, sg):
     [m/rad]): a horizontal gap moves with the wheelset shift, roll about the
     wheel point's radius and the rail's lateral deflection (``proj = 1``); a
     vertical one with ``-tan(delta)`` of the shift, the height and the rail's
-    deflections (``proj = cos delta``).
+    deflections (``proj = cos delta``; ``td = tan delta``, computed once a candidate
+    for this and :func:`_get_contact_point`).
     """
     if lateral:
         gy, gz, glat, gvert, proj = sg, 0.0, -1.0, 0.0, 1.0
     else:
-        td = math.tan(delta)
         gy, gz, glat, gvert, proj = -td * sg, 1.0, td, -1.0, cd
     gr = cand[k, F_LEVER] * sg
     return gy, gz, glat, gvert, proj, gr
@@ -1005,20 +1093,21 @@ def hunt_crossley_force(C, pen, rate, chi):
 
 
 @njit(cache=True, inline="always")
-def _get_contact_point(cand, k, lateral, delta, a0, dr, ys, zc, sin_yaw):
+def _get_contact_point(cand, k, lateral, td, a0, dr, ys, zc, sin_yaw):
     """Contact point relative to the wheelset centre (side frame) [m] and the
     rolling radius there.
 
     The wheel centre sits at ``-A sin(yaw)`` (``A`` the half gauge of the
     wheel point, ``a0 + F_YW``; ``sin_yaw`` the sine of the side-frame yaw,
     :func:`_get_wheel_rotation`); the contact-locus point leads it by ``r
-    tan(delta) sin(yaw)`` on running surfaces.  Returns ``(rx, ry, rz, rr)``.
+    tan(delta) sin(yaw)`` on running surfaces (``td = tan delta``).  Returns ``(rx,
+    ry, rz, rr)``.
     """
     A = a0 + cand[k, F_YW]
     rr = cand[k, F_R] + dr
     rx = -A * sin_yaw
     if not lateral:
-        rx += rr * math.tan(delta) * sin_yaw
+        rx += rr * td * sin_yaw
     ry = cand[k, F_Y] - ys
     rz = cand[k, F_Z] - zc
     return rx, ry, rz, rr
@@ -1143,8 +1232,8 @@ def _add_contact_stiffness(Kw, Gv, w, side, C, pen, proj, gy, gz, gr, glat, gver
 
 
 @njit(cache=True, inline="always")
-def _add_creep_damping(Cw, J, D, w, side, C11, C22, C23, C33, G, V, a_, b_, xi, eta, phi,
-                       Fx, Fy, rx, ry, rz, cd, sd, sg, bear=False):
+def _add_creep_damping(Cw, J, D, Cacc, w, side, C11, C22, C23, C33, G, V, a_, b_, xi, eta,
+                       phi, Fx, Fy, rx, ry, rz, cd, sd, sg, bear=False):
     """Add a patch's creep-force damping to the implicit step's ``Cw[w]`` [N s/m].
 
     Linear theory ([Kalker1990]): ``(Fx, Fy, Mz) = -G ab (C11 xi, C22 eta +
@@ -1152,7 +1241,8 @@ def _add_creep_damping(Cw, J, D, w, side, C11, C22, C23, C33, G, V, a_, b_, xi, 
     the semi-axes ``a, b`` [m], scaled by the secant ``eps <= 1`` of the
     saturating law (``|(Fx, Fy)|`` over the linear one); the slip velocities
     ``(V xi, V eta, V phi)`` per DOF rate are the rows of ``J``,
-    so ``Cw -= eps / V J^T D J``; ``C11 .. C33`` Kalker's coefficients at ``a_, b_``
+    so ``Cw -= eps / V J^T D J`` (``Cacc`` (>= 11,) a work row); ``C11 .. C33``
+    Kalker's coefficients at ``a_, b_``
     (:func:`simcore.dynamics.creep_kernels.kalker_at`, looked up once by the caller
     for this and the creep law).
 
@@ -1205,15 +1295,25 @@ def _add_creep_damping(Cw, J, D, w, side, C11, C22, C23, C33, G, V, a_, b_, xi, 
     D[2, 1] = -f23
     D[2, 2] = f33
     sc = eps / V
+    # Cacc[c] = sum over i, j of J[i, r] D[i, j] J[j, c], in the order i, j as
+    # written out; the terms left out (J[i, r] D[i, j] = 0: D has five entries of
+    # nine) are exact zeros, and adding a zero to a sum that starts at +0.0 leaves
+    # it unchanged: the same bits as the full double loop
     for r in range(n if bear else min(n, 10)):
         for c in range(n):
-            acc = 0.0
-            for i in range(3):
-                if J[i, r] == 0.0:
+            Cacc[c] = 0.0
+        for i in range(3):
+            Jir = J[i, r]
+            if Jir == 0.0:
+                continue
+            for j in range(3):
+                t = Jir * D[i, j]
+                if t == 0.0:
                     continue
-                for j in range(3):
-                    acc += J[i, r] * D[i, j] * J[j, c]
-            Cw[w, r, c] -= sc * acc
+                for c in range(n):
+                    Cacc[c] += t * J[j, c]
+        for c in range(n):
+            Cw[w, r, c] -= sc * Cacc[c]
 
 
 @njit(cache=True, inline="always")
@@ -1349,10 +1449,17 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
     # candidate k on a rail part held by the bearers (here, and further on)
     onbs = np.zeros((2, K2), np.bool_)
     onb, onb2 = onbs[0], onbs[1]
-    work = np.zeros((3, 24))
+    work = np.zeros((3, 25))
+    # the look-ups' work arrays (lookup_faded_with)
+    Kt = t_fields.shape[4]
+    lk_ab = np.empty((2, Kt, NFIELD))
+    lk_pab = np.empty((2, Kt), np.int16)
+    lk_match = np.empty(Kt, np.int64)
+    lk_used = np.empty(Kt, np.bool_)
     J = work[:, 0:11]
     D = work[:, 11:14]
     Gv = work[0, 14:24]
+    Cacc = work[1, 14:25]
     for w in range(NW):
         b = ws_body[w]
         ti = ws_table[w]
@@ -1378,16 +1485,17 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
             # wheelset relative to this side's rail (track frame, + left)
             rail_y = tr[w, 0] + sg * tr[w, 1 + side]
             y_rel = q[b, 1] - rail_y
-            zc, rl, inside = lookup_faded(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti],
-                                          t_sec[ti], t_zc[ti], t_roll[ti], side, sw, y_rel, tol,
-                                          cand, cpart, cwt)
+            zc, rl, inside = lookup_faded_with(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti],
+                                               t_sec[ti], t_zc[ti], t_roll[ti], side, sw, y_rel,
+                                               tol, cand, cpart, cwt, lk_ab, lk_pab, lk_match,
+                                               lk_used)
             if not inside:
                 ok[w] = 0
                 continue
             if damped:
-                lookup_faded(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti], t_sec[ti], t_zc[ti],
-                             t_roll[ti], side, sw + S_DERIVATIVE, y_rel, tol, cand2, cpart2,
-                             cwt2)
+                lookup_faded_with(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti], t_sec[ti],
+                                  t_zc[ti], t_roll[ti], side, sw + S_DERIVATIVE, y_rel, tol,
+                                  cand2, cpart2, cwt2, lk_ab, lk_pab, lk_match, lk_used)
             ys, zs, roll_s, yaw_s, vy_s, vz_s, droll_s, wz_s, kap_s = _get_side_state(
                 q, v, pos0, tr, trd, b, w, side, sg, y_rel, kw)
             Ox, Oy, Oz, vx0, sin_yaw = _get_wheel_rotation(v, b, V, omega, kap_s, ys, droll_s,
@@ -1401,19 +1509,21 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 vy_b = sg * v[b, 1] - sg * trd[w, 0]
                 vx0_b = V * (1.0 - kap_s * ys_b) + v[b, 0]
                 if y_rel_b != y_rel:
-                    zc_b, _, inside = lookup_faded(t_s[ti], t_y0, t_dy, t_fields[ti],
-                                                   t_part[ti], t_sec[ti], t_zc[ti],
-                                                   t_roll[ti], side, sw, y_rel_b, tol, candb,
-                                                   cpartb, cwtb)
+                    zc_b, _, inside = lookup_faded_with(t_s[ti], t_y0, t_dy, t_fields[ti],
+                                                        t_part[ti], t_sec[ti], t_zc[ti],
+                                                        t_roll[ti], side, sw, y_rel_b, tol,
+                                                        candb, cpartb, cwtb, lk_ab, lk_pab,
+                                                        lk_match, lk_used)
                     if not inside:
                         ok[w] = 0
                         continue
                     _merge_bearer_candidates(bearer, ti, side, cand, cpart, cwt, candb,
                                              cpartb, cwtb, onb)
                     if damped:
-                        lookup_faded(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti],
-                                     t_sec[ti], t_zc[ti], t_roll[ti], side, sw + S_DERIVATIVE,
-                                     y_rel_b, tol, candb, cpartb, cwtb)
+                        lookup_faded_with(t_s[ti], t_y0, t_dy, t_fields[ti], t_part[ti],
+                                          t_sec[ti], t_zc[ti], t_roll[ti], side,
+                                          sw + S_DERIVATIVE, y_rel_b, tol, candb, cpartb, cwtb,
+                                          lk_ab, lk_pab, lk_match, lk_used)
                         _merge_bearer_candidates(bearer, ti, side, cand2, cpart2, cwt2, candb,
                                                  cpartb, cwtb, onb2)
             dr = ws_dr[w, side]
@@ -1426,8 +1536,9 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 # interval only enters (or leaves) with its contact constant
                 # faded linearly over the interval (lookup_faded)
                 C = cand[k, F_C] * cwt[k]
-                gy, gz, glat, gvert, proj, gr = _get_gap_gradient(cand, k, lateral, delta, cd,
-                                                                  sg)
+                # (tan delta once for the gap gradient and the contact point)
+                td = math.tan(delta) if not lateral else 0.0
+                gy, gz, glat, gvert, proj, gr = _get_gap_gradient(cand, k, lateral, td, cd, sg)
                 # over the track piece's lateral position (track frame + left); a part
                 # on the bearers does not follow the rail's lateral deflection
                 gt = glat * sg
@@ -1464,12 +1575,12 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 a_ = cand[k, F_A1] * n13
                 b_ = cand[k, F_B1] * n13
                 if bear:
-                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, ys_b,
+                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, td, a0, dr, ys_b,
                                                         zc_b, sin_yaw)
                     xi, eta, phi = _get_creepages(V, Ox, Oy, Oz, vx0_b, vy_b, vz_s, rx, ry,
                                                   rz, cd, sd)
                 else:
-                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, ys,
+                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, td, a0, dr, ys,
                                                         zc, sin_yaw)
                     xi, eta, phi = _get_creepages(V, Ox, Oy, Oz, vx0, vy_s, vz_s, rx, ry, rz,
                                                   cd, sd)
@@ -1496,8 +1607,8 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                                   Fx, Fy, Mz, delta, rr, pen, fY, fZ, rx)
                 _add_contact_stiffness(Kw, Gv, w, side, C, pen, proj, gy, gz, gr, glat, gvert)
                 if not static:
-                    _add_creep_damping(Cw, J, D, w, side, C11, C22, C23, C33, G, V, a_, b_,
-                                       xi, eta, phi, Fx, Fy, rx, ry, rz, cd, sd, sg, bear)
+                    _add_creep_damping(Cw, J, D, Cacc, w, side, C11, C22, C23, C33, G, V, a_,
+                                       b_, xi, eta, phi, Fx, Fy, rx, ry, rz, cd, sd, sg, bear)
 
 
 @njit(cache=True)
@@ -1853,10 +1964,13 @@ def step(q, v, tr, trd, estate, s_ref, dt, V, pos0, mass, inertia, geo, ws_of_bo
         w = ws_of_body[i]
         m6 = (mass[i], mass[i], mass[i], inertia[i, 0], inertia[i, 1], inertia[i, 2])
         if w >= 0:
+            # (the solves read the leading n_loc rows and columns only: 6 of 13 on
+            # the rigid track)
             for r in range(NLOC_MASS):
                 rhs[r] = 0.0
                 u[r] = 0.0
-                for c in range(NLOC_MASS):
+            for r in range(n_loc):
+                for c in range(n_loc):
                     A[r, c] = 0.0
                     A0[r, c] = 0.0
             for r in range(6):
@@ -2368,6 +2482,8 @@ def run_chunk(n_steps, rec_every, i_out, q, v, tr, trd, estate, t0, s_start, dt,
     estate_s = np.empty_like(estate)
     wpeak_s = np.empty_like(wpeak)
     wlast_s = np.empty_like(wlast)
+    # substeps_needed of the current rec when the last substep computed it (> 0)
+    need_rec = 0
     for n in range(n_steps):
         t = t0 + n * dt
         s_ref = s_start + V * t
@@ -2375,7 +2491,11 @@ def run_chunk(n_steps, rec_every, i_out, q, v, tr, trd, estate, t0, s_start, dt,
             for r in range(6):
                 vprev[c, r] = v[carbodies[c], r]
         # first guess: the contact of the previous step's start state (rec)
-        nsub = substeps_needed(rec, ws_body, mass, dt, m_rail, k_pad)
+        if need_rec > 0:
+            nsub = need_rec
+        else:
+            nsub = substeps_needed(rec, ws_body, mass, dt, m_rail, k_pad)
+        need_rec = 0
         if RESPLIT_AT_ONSET:
             _save_step_state(q, v, tr, trd, estate, wpeak, wlast, q_s, v_s, tr_s, trd_s,
                              estate_s, wpeak_s, wlast_s)
@@ -2390,11 +2510,14 @@ def run_chunk(n_steps, rec_every, i_out, q, v, tr, trd, estate, t0, s_start, dt,
                               G, lp0, lp1, lp2, lp3, track, F, Fr, Cw, Kw, kfac, rec, cg, ok)
                 if status != ST_OK:
                     return status, done, i_out
+                need_rec = 0
                 if RESPLIT_AT_ONSET and nsub < MAX_SUBSTEPS:
                     # rec: the contact at this substep's start state, which the
                     # guess did not see (a contact that began or stiffened within
                     # the previous step): split finer from the step's start
                     need = substeps_needed(rec, ws_body, mass, dt, m_rail, k_pad)
+                    # (after the step's last substep, the next step's first guess)
+                    need_rec = need
                     if need > nsub:
                         _save_step_state(q_s, v_s, tr_s, trd_s, estate_s, wpeak_s,
                                          wlast_s, q, v, tr, trd, estate, wpeak, wlast)
