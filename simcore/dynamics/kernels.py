@@ -1025,6 +1025,7 @@ def _set_implicit_candidate(cg, w, side, k, C, pen, proj, gy, gz, gr, glat, gver
     cg[w, side, k, CG_GT] = gt
     cg[w, side, k, CG_BEAR] = 1.0 if bear else 0.0
     cg[w, side, k, CG_FB] = 0.0
+    cg[w, side, k, CG_NH] = 0.0
 
 
 @njit(cache=True, inline="always")
@@ -1559,6 +1560,10 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 if pen <= 0.0:
                     continue
                 N = C * pen ** 1.5
+                if C > 0.0:
+                    # (an implicit candidate's start force for local_newton, the
+                    # same product)
+                    cg[w, side, k, CG_NH] = N
                 n13 = 0.0
                 if damped:
                     n13 = N ** (1.0 / 3.0)
@@ -1670,10 +1675,12 @@ def solve_small(A, b, n):
 # CG_GT: the gap's gradient over the track piece's lateral position (track frame +
 # left); CG_BEAR: 1 for a candidate on a rail part held by the bearers (its lateral
 # reaction goes to the track piece, :func:`_on_bearers`), CG_FB: that candidate's
-# lateral force on the track piece at the start of the step [N, track frame + left]
+# lateral force on the track piece at the start of the step [N, track frame + left];
+# CG_NH: Hertz's C pen^1.5 [N] at the start of the step (0 for pen <= 0), which
+# local_newton's undamped residual subtracts in every iteration (contact_forces has it)
 (CG_ON, CG_C, CG_PEN, CG_PROJ, CG_GY, CG_GZ, CG_GR, CG_GLAT, CG_GVERT, CG_N0, CG_CHI,
- CG_RCONV, CG_GT, CG_BEAR, CG_FB) = range(15)
-NCG = 15
+ CG_RCONV, CG_GT, CG_BEAR, CG_FB, CG_NH) = range(16)
+NCG = 16
 #: Candidates this close to contact [m of penetration] enter the implicit step.
 CG_WINDOW = 2e-4
 #: Newton iterations of a wheelset's implicit step (at most).
@@ -1777,7 +1784,8 @@ def local_newton(side_cg, A0, rhs, u, n, flexible, x, yt, kr, cr, kt, ct, dt, R,
                                                     c[CG_CHI])
                     kn += kd / dt
                 else:
-                    N0 = c[CG_C] * pen0 ** 1.5 if pen0 > 0.0 else 0.0
+                    # (C pen0^1.5, or 0 for pen0 <= 0: contact_forces')
+                    N0 = c[CG_NH]
                     N = c[CG_C] * pen ** 1.5 if pen > 0.0 else 0.0
                     kn = 1.5 * c[CG_C] * math.sqrt(pen) if pen > 0.0 else 0.0
                 # force directions: d(gap)/d(coordinate) of the wheelset (y, z, roll)
