@@ -1480,8 +1480,12 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
             Fr[w, side, 1] = 0.0
             kfac[w, side] = 1.0
             for k in range(K2):
-                for f in range(NPR):
-                    rec[w, side, k, f] = 0.0
+                # only a loaded patch's row is ever written (_set_patch_record, N > 0
+                # or NaN), so a row with PR_N = 0 is all zeros already: 27 rows of 19
+                # columns a wheel were cleared for about 1.1 loaded patches
+                if rec[w, side, k, PR_N] != 0.0:
+                    for f in range(NPR):
+                        rec[w, side, k, f] = 0.0
                 cg[w, side, k, CG_ON] = 0.0
             # wheelset relative to this side's rail (track frame, + left)
             rail_y = tr[w, 0] + sg * tr[w, 1 + side]
