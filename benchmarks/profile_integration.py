@@ -47,7 +47,7 @@ def main() -> None:
 
     # the arguments a chunk changes (the state and the work arrays; the tables and
     # the outputs are shared)
-    mutable = (3, 4, 5, 6, 7, 50, 51, 52, 53, 54, 55, 56, 57, 65)
+    mutable = (3, 4, 5, 6, 7, 50, 51, 52, 53, 54, 55, 56, 57, 65, 67, 68)
     live = {}
 
     def copied(a):
@@ -182,7 +182,7 @@ def main() -> None:
          ws_table, ws_dr, ws_r0, a0, t_s, t_y0, t_dy, t_fields, t_part, t_sec, t_zc, t_roll, tol,
          law, ktab, mu, G, lp0, lp1, lp2, lp3, track, carbodies, lift_limit, F, Fr, Cw, Kw, kfac,
          rec, cg, ok, out_t, out_ws, out_wheel, out_patch, out_acc, out_body, out_sub,
-         wsum) = a
+         wsum, out_peak, wpeak, wlast) = a
         if ci % args.every and not first:
             continue
         reps = 2 if first else 1  # the first call compiles the loops
