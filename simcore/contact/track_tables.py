@@ -689,10 +689,10 @@ def row_candidates_sparse(fields, part, zc_tab, roll_tab, side, i, j, fy, out, o
     """:func:`_row_candidates` for a caller that reads a candidate's fields only where
     ``outpart`` is a rail (>= 0): the fields of an empty slot (``outpart`` -1) are
     left as they were instead of copied from the table (NaN there).  Every other
-    value is the same as :func:`_row_candidates`' (the same operations).  The tables
-    hold as many slots as the turnout's most contacts (9 in the catalogue's 1:9
-    R190 pass, of which 2.8 are filled on average), so most of the copying was of
-    empty slots (:func:`simcore.dynamics.kernels.lookup_faded_with`)."""
+    value is the same as :func:`_row_candidates`' (the same operations).  Most slots
+    of a row are empty (the [VAMPIRE-Turnout] pass's table has 9, of which 2.8 are
+    filled on average and 5-8 never), so most of the copying was of empty slots
+    (:func:`simcore.dynamics.kernels.lookup_faded_with`)."""
     K = fields.shape[3]
     zc = zc_tab[i, j] + fy * (zc_tab[i, j + 1] - zc_tab[i, j])
     roll = roll_tab[i, j] + fy * (roll_tab[i, j + 1] - roll_tab[i, j])

@@ -411,9 +411,8 @@ def element_forces(q, v, s_ref, V, pos0, geo, etype, ea, eb, epoint, eda, edb, e
     same x offset has that element's frame (:func:`_get_element_frame`: a frame
     look-up and two trigonometric calls less); at the same point (and body
     offsets) its motion too: a suspension point's spring, damper and bump stops
-    follow one another (the container wagon's 66 elements have 38 distinct
-    points and 28 distinct frames).  The same operations on the same values:
-    bit-identical.
+    follow one another (the container wagon's 66 elements take 28 frames and 38
+    motions).  The same operations on the same values: bit-identical.
     """
     NE = etype.size
     bf = np.empty((pos0.shape[0], NBF))
