@@ -84,6 +84,9 @@ NOT_REACHED_BY_JOBS = {
     "simcore.dynamics.kernels._curve_force": "not called (its inverse _curve_velocity is)",
     "simcore.dynamics.kernels.point_pose": "the uncached form of _point_pose_cached, "
                                            "which element_forces uses",
+    "simcore.dynamics.kernels.lookup_faded": "the allocating form of lookup_faded_with "
+                                             "(which the time step and the job code call), "
+                                             "for tests and benchmarks",
     "simcore.contact.track_tables._lookup": "TrackContactTable.lookup, for tests and "
                                             "diagnostics only; the time loop uses "
                                             "dynamics.kernels.lookup_faded",

@@ -380,6 +380,13 @@ def rolling_equilibrium_shift(model: _Model, s_ref: float) -> np.ndarray:
     cand = np.empty((model.K2, kn.NFIELD))
     cpart = np.empty(model.K2, np.int16)
     cwt = np.empty(model.K2)
+    # the look-up's work arrays (kn.lookup_faded_with: the specialisation the time
+    # step compiles, so that the warm-up covers this call too)
+    K = model.t_fields.shape[4]
+    lk_ab = np.empty((2, K, kn.NFIELD))
+    lk_pab = np.empty((2, K), np.int16)
+    lk_match = np.empty(K, np.int64)
+    lk_used = np.empty(K, np.bool_)
     for w in range(NW):
         dr = sysm.ws_dr[w]
         if abs(dr[0] - dr[1]) < 1e-9:
@@ -392,10 +399,10 @@ def rolling_equilibrium_shift(model: _Model, s_ref: float) -> np.ndarray:
             r = [np.nan, np.nan]
             for side in range(2):
                 sg = 1.0 if side == 0 else -1.0
-                zc, roll, inside = kn.lookup_faded(
+                zc, roll, inside = kn.lookup_faded_with(
                     model.t_s[ti], model.t_y0, model.t_dy, model.t_fields[ti], model.t_part[ti],
                     model.t_sec[ti], model.t_zc[ti], model.t_roll[ti], side, sw, float(y),
-                    JUMP_TOLERANCE, cand, cpart, cwt)
+                    JUMP_TOLERANCE, cand, cpart, cwt, lk_ab, lk_pab, lk_match, lk_used)
                 if not inside:
                     continue
                 best = np.inf
