@@ -87,9 +87,12 @@ NOT_REACHED_BY_JOBS = {
     "simcore.contact.geometry._min_gap_no_yaw": "the full form of _min_gap_pruned, which "
                                                 "min_vertical_gap uses; kept for the tests "
                                                 "of its bits",
+    "simcore.dynamics.kernels.lookup_faded": "the allocating form of lookup_faded_with "
+                                             "(which the time step and the job code call), "
+                                             "for tests and benchmarks",
     "simcore.contact.track_tables._lookup": "TrackContactTable.lookup, for tests and "
                                             "diagnostics only; the time loop uses "
-                                            "dynamics.kernels.lookup_faded",
+                                            "dynamics.kernels.lookup_faded_with",
 }
 
 _lock = threading.Lock()
