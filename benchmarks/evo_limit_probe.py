@@ -79,8 +79,8 @@ def main(argv=None) -> int:
                        "rail_volume_per_pass_m3": [o.rail_volume for o in outs]}
         return res
 
-    def _limits(self, prev, cur, prev_state, step, rail_before=None):
-        new = orig_limits(self, prev, cur, prev_state, step, rail_before=rail_before)
+    def _limits(self, prev, cur, prev_state, step, **kw):
+        new = orig_limits(self, prev, cur, prev_state, step, **kw)
         self._probe_cross = [{k: c[k] for k in ("part", "limit", "reached_at_mgt", "value")}
                              for c in new]
         return new

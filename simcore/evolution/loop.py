@@ -158,6 +158,8 @@ class Evolution:
         self.rate_halvings = 0
         #: steps where halving did not shrink the rate-change error (rate not smooth)
         self.rate_not_smooth = 0
+        #: passes run for the trapezoidal step's predictor (step.integration: heun)
+        self.heun_passes = 0
         #: passes run for the lateral wander (case.wander), all items and steps
         self.wander_passes = 0
         self._event_done: dict[int, float] = {}
@@ -274,7 +276,8 @@ class Evolution:
     #: bisection iterations of a rail limit crossing within a step (2**-30 of the step)
     CROSSING_ITERATIONS = 30
 
-    def _rail_crossing_fraction(self, before, part: str, what: str, limit: float) -> float:
+    def _rail_crossing_fraction(self, before, part: str, what: str, limit: float,
+                                start_increment: dict | None = None) -> float:
         """Fraction ``f`` of the step at which the rail measure ``what`` of ``part``
         reaches ``limit`` [mm].
 
@@ -284,14 +287,26 @@ class Evolution:
         maximum over sections and points, and when the largest wear moves to another
         section within the step (the wear moving along the rail as the contact follows
         the worn surface) the straight line puts the crossing too early.  The measure is
-        non-decreasing in ``f`` (the height-loss increment is non-negative)."""
+        non-decreasing in ``f`` (the height-loss increment is non-negative).
+
+        ``start_increment`` (the trapezoidal step, ``step.integration: heun``): the step's
+        increment at its start rate, ``dt R0`` per rail key; the map within the step is
+        then the trapezoidal path ``before + f dt R0 + f^2 (after - before - dt R0)``, the
+        integral of a rate going linearly from ``R0`` to ``R1`` (``after - before =
+        dt (R0 + R1) / 2``), non-decreasing in ``f`` as both rates are non-negative."""
         after = self.worn.rail.depth
         keys = set(after) | set(before.depth)
+        inc0 = start_increment or {}
+
+        def path(k, f):
+            b = before.depth.get(k, 0.0)
+            if k not in inc0:
+                return b + f * (after[k] - b)
+            return b + f * inc0[k] + f * f * (after[k] - b - inc0[k])
 
         def at(f):
-            self.worn.rail.depth = {
-                k: before.depth.get(k, 0.0) + f * (after[k] - before.depth.get(k, 0.0))
-                if k in after else before.depth[k] for k in keys}
+            self.worn.rail.depth = {k: path(k, f) if k in after else before.depth[k]
+                                    for k in keys}
             try:
                 return self._rail_measures().get(part, {}).get(what, 0.0)
             finally:
@@ -448,14 +463,8 @@ class Evolution:
         first = None
         err_prev = None
         while True:
-            snap = self._snapshot()
-            self.worn.rail.depth = {k: v.copy() for k, v in self.worn.rail.depth.items()}
-            self._add_rail_wear(rate, dt)
-            self._update_wheels(outs, w_rates, dt, step, cons=None)
-            self._sync_tables()
-            trial = self._run_passes()
-            rate2, _, w_rates2, _ = self._rates(trial, smooth, along_bins)
-            self._restore(snap)
+            trial, rate2, w_rates2 = self._trial_passes(outs, rate, w_rates, dt, step, smooth,
+                                                        along_bins)
             diff = RailWear(rate.s_edges, rate.y)
             for key in set(rate.depth) | set(rate2.depth):
                 a = rate.depth.get(key)
@@ -482,6 +491,36 @@ class Evolution:
             err_prev = err
             dt *= 0.5
             halvings += 1
+
+    def _trial_passes(self, outs, rate, w_rates, dt, step, smooth, along_bins):
+        """The passes at the end of an explicit (Euler) step of ``dt`` days with the rates
+        ``rate`` / ``w_rates`` of the passes ``outs``, and their rates; the state is
+        restored afterwards (the rate-change control's trial, Heun's predictor)."""
+        snap = self._snapshot()
+        self.worn.rail.depth = {k: v.copy() for k, v in self.worn.rail.depth.items()}
+        self._add_rail_wear(rate, dt)
+        self._update_wheels(outs, w_rates, dt, step, cons=None)
+        self._sync_tables()
+        trial = self._run_passes()
+        rate2, _, w_rates2, _ = self._rates(trial, smooth, along_bins)
+        self._restore(snap)
+        return trial, rate2, w_rates2
+
+    def _heun_rates(self, rate, w_rates, rate2, w_rates2):
+        """The trapezoidal (Heun) rates of a step: the mean of the rates at its start
+        (``rate``, ``w_rates``) and at the end of its Euler predictor (``rate2``,
+        ``w_rates2``), with their largest rail normal depth and wheel radius rates.
+        Both are non-negative, so is their mean."""
+        mean = RailWear(rate.s_edges, rate.y)
+        for key in set(rate.depth) | set(rate2.depth):
+            a, b = rate.depth.get(key), rate2.depth.get(key)
+            a = np.zeros_like(b) if a is None else a
+            b = np.zeros_like(a) if b is None else b
+            mean.depth[key] = 0.5 * (a + b)
+        w_mean = [0.5 * (a + b) for a, b in zip(w_rates, w_rates2)]
+        r_max = max(rail_normal_max(w, mean, self.route_positions[id(w)]) for w in self.worns)
+        w_max = max((float(r.max()) for r in w_mean), default=0.0)
+        return mean, r_max, w_mean, w_max
 
     def _add_rail_wear(self, rate, dt: float) -> None:
         """Add ``dt`` days of the rail height-loss rate map ``rate`` to the rail map (the
@@ -590,7 +629,7 @@ class Evolution:
 
     # ------------------------------------------------------------------ limits
     def _limits(self, prev: dict, cur: dict, prev_state: tuple, step: int,
-                rail_before=None):
+                rail_before=None, rail_start_increment=None):
         """The limits first crossed in this step, with the tonnage, passes and date of
         each crossing.  A wheel measure's crossing is interpolated linearly between the
         step's end values; a rail measure's is found on the rail map within the step
@@ -630,7 +669,8 @@ class Evolution:
             if before is not None and np.isfinite(before) and before != now:
                 f = float(np.clip((limit - before) / (now - before), 0.0, 1.0))
                 if rail_before is not None and part.startswith("rail ") and before < limit:
-                    f = self._rail_crossing_fraction(rail_before, part[5:], name, limit)
+                    f = self._rail_crossing_fraction(rail_before, part[5:], name, limit,
+                                                     rail_start_increment)
             days = p_days + f * (self.days - p_days)
             c = {"part": part, "limit": text, "measure": name, "limit_value": limit,
                  "value": now, "step": step,
@@ -735,11 +775,26 @@ class Evolution:
                 dt, pending, halvings = self._control_rate_change(outs, rate, w_rates, dt, step,
                                                                   smooth, along_bins, rate_tol)
                 self.rate_halvings += halvings
+            volume_outs = [outs]
+            rate_start = None
+            if case.step.integration == "heun":
+                # the predictor's passes: the control's accepted trial when it ran (the same
+                # Euler end state), else run here; the corrected end state differs from it,
+                # so they cannot serve as the next step's
+                trial = pending if pending is not None else self._trial_passes(
+                    outs, rate, w_rates, dt, step, smooth, along_bins)[0]
+                rate2, _, w_rates2, _ = self._rates(trial, smooth, along_bins)
+                rate_start = rate
+                rate, r_max, w_rates, w_max = self._heun_rates(rate, w_rates, rate2, w_rates2)
+                volume_outs, pending = [outs, trial], None
+                self.heun_passes += len(trial)
             # --- updates
-            for i, o in enumerate(outs):
-                cons["archard_rail_m3"] += o.rail_volume * self.ppd[i] * dt
-                cons["archard_wheel_m3"] += float(o.wheel_volume.sum()) * self.ppd[i] / \
-                    self.fleet[i] * dt
+            for outs_k in volume_outs:
+                for i, o in enumerate(outs_k):
+                    cons["archard_rail_m3"] += o.rail_volume * self.ppd[i] * dt \
+                        / len(volume_outs)
+                    cons["archard_wheel_m3"] += float(o.wheel_volume.sum()) * self.ppd[i] / \
+                        self.fleet[i] * dt / len(volume_outs)
             before = self.worn.rail.copy()
             self._add_rail_wear(rate, dt)
             dy_r = float(self.worn.rail.y[1] - self.worn.rail.y[0])
@@ -754,7 +809,9 @@ class Evolution:
             self.seconds["profile_updates"] += time.perf_counter() - t1
             prev_state = (H.steps[-1]["passes"], H.steps[-1]["mgt"], H.steps[-1]["days"])
             m = self.measure()
-            new = self._limits(m_prev, m, prev_state, step, rail_before=before)
+            new = self._limits(m_prev, m, prev_state, step, rail_before=before,
+                               rail_start_increment=None if rate_start is None else
+                               {k: dt * v for k, v in rate_start.depth.items()})
             if self._events(step, m):
                 m = self.measure()       # the step's record shows the state after its events
                 pending = None           # the trial's passes ran on the state before them

@@ -93,6 +93,12 @@ class StepControl(BaseModel):
                                             "the rate over the step exceeds this; the trial "
                                             "passes serve as the next step's; 0: off "
                                             "(docs/wear-evolution.md, Step convergence).")
+    integration: Literal["euler", "heun"] = Field(
+        "euler", description="How a step integrates the wear rate: 'euler' (default; the "
+        "rate of the passes at the step's start held over the step, first order) or 'heun' "
+        "(trapezoidal: the mean of that rate and the rate of passes run at the end of the "
+        "Euler step, second order where the rate is smooth; twice the passes per step; "
+        "docs/wear-evolution.md, Step convergence).")
     max_steps: int = Field(60, ge=1, le=MAX_STEPS, description="Most steps; the job stops "
                            "there even before the horizon (reported).")
     table_tolerance_mm: float = Field(0.001, ge=0.0, le=0.1, description="A wheel profile "
