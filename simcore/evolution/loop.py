@@ -13,7 +13,10 @@ One step ([Jendel2002]; the loop reviewed in [Bosso2022]):
 3. the step length in days is the largest for which no rail cell loses more
    than ``step.rail_max_depth_mm`` and no wheel more than
    ``step.wheel_max_depth_mm`` (circumference-average radius reduction), cut
-   at the horizon and at the next scheduled event;
+   at the horizon and at the next scheduled event; the step holds the rate of its
+   start (explicit Euler) or, with ``step.integration: heun``, the mean of that rate and
+   the rate of passes run at the end of the Euler step (trapezoidal, second order where
+   the rate is smooth in the state; twice the passes);
 4. rail maps accumulate the step's smoothed height loss (across the profile, and
    along the route when ``step.rail_smoothing_along_m`` is set:
    :func:`~simcore.evolution.profile_update.smooth_along_route`); wheel profiles move

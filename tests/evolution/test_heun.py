@@ -42,7 +42,7 @@ def test_heun_keeps_the_volume_balance(worn_route):
 @pytest.mark.slow
 def test_heun_halving_changes_the_first_limit_far_less_than_euler(worn_route):
     """Halving the wheel step (0.2, 0.1, 0.05 mm): Euler's changes of the first-limit
-    tonnage shrink about twofold per halving (first order: 3.8 and 1.8 %, measured 18 Dec
+    tonnage shrink about twofold per halving (first order: 3.9 and 1.9 %, measured 18 Dec
     2026); Heun's are over ten times smaller at 0.2 to 0.1 mm (0.26 %) but do not keep
     shrinking (0.27 % at 0.1 to 0.05 mm: a floor of the rest of the loop, e.g. the Sd
     measure on the 0.2 mm polyline or the straight-line crossing between steps; not
