@@ -2,7 +2,8 @@
 [Doulgerakis2013] (UIC60-760-1:15 diverging, laden two-axle timber wagon, 40 km/h):
 halving the step (0.1 to 0.05 mm of depth per step) changes the tonnage to the first
 limit (the curved switch rail's lateral wear, set to 0.5 mm so that it comes within a
-few steps) by under 5 % (measured 0.87 % at evo13, 5b0b8ef, 18 Dec 2026; 2.99 % earlier
+few steps) by under 5 % (measured 3.60 % at evo13b, 0.004175 and 0.004331 MGT, with
+benchmarks/evo_limit_probe.py; 0.87 % at evo13, 5b0b8ef, 18 Dec 2026; 2.99 % earlier
 that day, 0.6 % in an earlier version).
 
 The figure depends on where the limit falls: the lateral-wear rate of this case halves
@@ -28,8 +29,8 @@ from simcore.evolution.scenario import WearEvolutionCase
 pytestmark = pytest.mark.slow
 
 
-def case(step_mm: float, rate_tolerance_mm: float = 0.0, run: tuple = (33.0, 36.0)
-         ) -> WearEvolutionCase:
+def case(step_mm: float, rate_tolerance_mm: float = 0.0, run: tuple = (33.0, 36.0),
+         integration: str = "euler") -> WearEvolutionCase:
     return WearEvolutionCase.model_validate({
         "turnout": {"catalogue": "uic60_760_1_15", "route": "diverging", "hand": "right",
                     "direction": "facing"},
@@ -38,7 +39,7 @@ def case(step_mm: float, rate_tolerance_mm: float = 0.0, run: tuple = (33.0, 36.
         "horizon": {"years": 20},
         "step": {"max_steps": 40, "rail_max_depth_mm": step_mm,
                  "wheel_max_depth_mm": step_mm,
-                 "rate_change_tolerance_mm": rate_tolerance_mm},
+                 "rate_change_tolerance_mm": rate_tolerance_mm, "integration": integration},
         "limits": {"rail": {"switch": {"vertical_mm": 6.0, "lateral_mm": 0.5}}},
         "run_from": run[0], "run_to": run[1], "figures": False,
         "numerics": {"section_spacing": 5.0, "table_points": 61, "time_step": 1e-3},
@@ -55,12 +56,13 @@ def _crossing_mgt(steps, part: str, value: float) -> float:
     raise AssertionError(f"{part} never reaches {value} mm")
 
 
-def _halved_runs(rate_tolerance_mm: float = 0.0, run: tuple = (33.0, 36.0)) -> dict:
+def _halved_runs(rate_tolerance_mm: float = 0.0, run: tuple = (33.0, 36.0),
+                 integration: str = "euler") -> dict:
     """The summaries at the depth steps 0.1 and 0.05 mm (the second run reuses the
     first's pass memo), each checked to stop at the switch rail's lateral limit."""
     memo, summaries = None, {}
     for step in (0.1, 0.05):
-        evo = Evolution(case(step, rate_tolerance_mm, run))
+        evo = Evolution(case(step, rate_tolerance_mm, run, integration))
         if memo is not None:
             evo.memo = memo
         memo = evo.memo
@@ -111,8 +113,12 @@ def test_with_the_rate_change_control_the_04_mm_crossing_converges_too():
     "since a fixed step is integrated again, split finer, where a contact begins inside it "
     "(issue 8, sweep8) halving the step moves this window's first limit by 5.61 % "
     "(0.002872 and 0.002719 MGT; the 0.4 mm crossing by 3.11 %), over the 5 % bound; "
-    "1.18 % just before that change (measured 18 Dec 2026). The 33-36 m case above still "
-    "converges"))
+    "1.18 % just before that change (measured 18 Dec 2026). Two of the 0.1 mm run's six "
+    "steps start at a lateral-wear rate 13 and 14 % under the finer run's at the same wear "
+    "(the rate scatters by about 10 % from state to state past 0.25 mm, and the wheel rate "
+    "that sets the steps by up to 25 %): a sampling error of the explicit step "
+    "(docs/wear-evolution.md, Step convergence, evo13b). The 33-36 m case above, and this "
+    "window with the trapezoidal step (below), converge"))
 def test_from_the_lead_curve_start_the_first_limit_converges_too():
     """Passes from 30 m (the lead curve's start; the switch toe is at 31.7 m) to 40 m: the
     vehicle enters the curve and the switch within each pass, the first limit comes at
@@ -129,4 +135,25 @@ def test_from_the_lead_curve_start_the_first_limit_converges_too():
     change_04 = abs(at_04[0.05] - at_04[0.1]) / at_04[0.05]
     print(f"30-40 m: first limit {first} MGT: {100 * change:.2f} %; 0.4 mm {at_04} MGT: "
           f"{100 * change_04:.2f} %")
+    assert change < 0.05 and change_04 < 0.05, (first, at_04)
+
+
+def test_from_the_lead_curve_start_the_trapezoidal_step_converges():
+    """The 30-40 m window of the expected failure above with ``step.integration: heun``
+    (each step's rate the mean of the passes at its start and at the end of its Euler
+    step): halving the step moved the first limit by 1.26 % (0.002896 and 0.002860 MGT;
+    the 0.4 mm crossing by 1.45 %) where the Euler step moves it 5.61 % (evo13b, 18 Dec
+    2026, benchmarks/evo_limit_probe.py; 48.8 and 86.4 s CPU; docs/wear-evolution.md,
+    Step convergence)."""
+    first, at_04 = {}, {}
+    for step, s in _halved_runs(run=(30.0, 40.0), integration="heun").items():
+        assert s["method"]["integration"] == "heun"
+        assert s["method"]["heun_predictor_passes"] == len(s["steps"]) - 1
+        assert len(s["steps"]) - 1 >= 5
+        first[step] = s["limit_summary"][0]["reached_at_mgt"]
+        at_04[step] = _crossing_mgt(s["steps"], "left.switch", 0.4)
+    change = abs(first[0.05] - first[0.1]) / first[0.05]
+    change_04 = abs(at_04[0.05] - at_04[0.1]) / at_04[0.05]
+    print(f"30-40 m, heun: first limit {first} MGT: {100 * change:.2f} %; 0.4 mm {at_04} "
+          f"MGT: {100 * change_04:.2f} %")
     assert change < 0.05 and change_04 < 0.05, (first, at_04)
