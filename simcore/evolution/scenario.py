@@ -79,9 +79,10 @@ class StepControl(BaseModel):
         "linear", description="How a wheel's wear depth on the 0.5 mm grid is taken between "
         "its nodes: 'linear' (default; a kink at every node) or 'histospline' (smooth, C1, "
         "non-negative, keeping the linear mapping's area on every interval: "
-        "simcore.evolution.profile_update.depth_at); not the default because with it "
-        "halving the step moved the real-pass first limit by 6.1 % (linear 3.3 %; "
-        "docs/wear-evolution.md, Method).")
+        "simcore.evolution.profile_update.depth_at); not the default: the evidence is mixed "
+        "(halving the step moved the 33-36 m real-pass first limit by 1.1 % with it against "
+        "3.6 % linear at evo13b, 6.1 % against 3.3 % earlier; docs/wear-evolution.md, "
+        "Method and Step convergence).")
     rail_smoothing_along_m: float = Field(0.0, ge=0.0, le=10.0, description="Width of the "
                                           "moving average of each step's rail wear along the "
                                           "route [m], rounded to an odd number of rail bins "
