@@ -144,7 +144,9 @@ def test_from_the_lead_curve_start_the_trapezoidal_step_converges():
     step): halving the step moved the first limit by 1.26 % (0.002896 and 0.002860 MGT;
     the 0.4 mm crossing by 1.45 %) where the Euler step moves it 5.61 % (evo13b, 18 Dec
     2026, benchmarks/evo_limit_probe.py; 48.8 and 86.4 s CPU; docs/wear-evolution.md,
-    Step convergence)."""
+    Step convergence).  It halves apart by less because it averages two samples of a rate
+    that scatters by about 10 % from state to state, not because that rate is smooth: the
+    Heun runs sit about 3 % above a 0.025 mm Euler run (0.002775 MGT)."""
     first, at_04 = {}, {}
     for step, s in _halved_runs(run=(30.0, 40.0), integration="heun").items():
         assert s["method"]["integration"] == "heun"
