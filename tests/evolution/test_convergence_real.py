@@ -2,7 +2,7 @@
 [Doulgerakis2013] (UIC60-760-1:15 diverging, laden two-axle timber wagon, 40 km/h):
 halving the step (0.1 to 0.05 mm of depth per step) changes the tonnage to the first
 limit (the curved switch rail's lateral wear, set to 0.5 mm so that it comes within a
-few steps) by under 5 % (measured 3.60 % at evo13b, 0.004175 and 0.004331 MGT, with
+few steps) by under 5 % (measured 3.59 % at evo13b, 0.004175 and 0.004331 MGT, with
 benchmarks/evo_limit_probe.py; 0.87 % at evo13, 5b0b8ef, 18 Dec 2026; 2.99 % earlier
 that day, 0.6 % in an earlier version).
 
