@@ -142,7 +142,7 @@ def test_from_the_lead_curve_start_the_trapezoidal_step_converges():
     """The 30-40 m window of the expected failure above with ``step.integration: heun``
     (each step's rate the mean of the passes at its start and at the end of its Euler
     step): halving the step moved the first limit by 1.26 % (0.002896 and 0.002860 MGT;
-    the 0.4 mm crossing by 1.45 %) where the Euler step moves it 5.61 % (evo13b, 18 Dec
+    the 0.4 mm crossing by 1.47 %) where the Euler step moves it 5.61 % (evo13b, 18 Dec
     2026, benchmarks/evo_limit_probe.py; 48.8 and 86.4 s CPU; docs/wear-evolution.md,
     Step convergence).  It halves apart by less because it averages two samples of a rate
     that scatters by about 10 % from state to state, not because that rate is smooth: the
