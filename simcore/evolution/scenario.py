@@ -79,9 +79,10 @@ class StepControl(BaseModel):
         "linear", description="How a wheel's wear depth on the 0.5 mm grid is taken between "
         "its nodes: 'linear' (default; a kink at every node) or 'histospline' (smooth, C1, "
         "non-negative, keeping the linear mapping's area on every interval: "
-        "simcore.evolution.profile_update.depth_at); not the default because with it "
-        "halving the step moved the real-pass first limit by 6.1 % (linear 3.3 %; "
-        "docs/wear-evolution.md, Method).")
+        "simcore.evolution.profile_update.depth_at); not the default: the evidence is mixed "
+        "(halving the step moved the 33-36 m real-pass first limit by 1.1 % with it against "
+        "3.6 % linear at evo13b, 6.1 % against 3.3 % earlier; docs/wear-evolution.md, "
+        "Method and Step convergence).")
     rail_smoothing_along_m: float = Field(0.0, ge=0.0, le=10.0, description="Width of the "
                                           "moving average of each step's rail wear along the "
                                           "route [m], rounded to an odd number of rail bins "
@@ -93,6 +94,12 @@ class StepControl(BaseModel):
                                             "the rate over the step exceeds this; the trial "
                                             "passes serve as the next step's; 0: off "
                                             "(docs/wear-evolution.md, Step convergence).")
+    integration: Literal["euler", "heun"] = Field(
+        "euler", description="How a step integrates the wear rate: 'euler' (default; the "
+        "rate of the passes at the step's start held over the step, first order) or 'heun' "
+        "(trapezoidal: the mean of that rate and the rate of passes run at the end of the "
+        "Euler step, second order where the rate is smooth; twice the passes per step; "
+        "docs/wear-evolution.md, Step convergence).")
     max_steps: int = Field(60, ge=1, le=MAX_STEPS, description="Most steps; the job stops "
                            "there even before the horizon (reported).")
     table_tolerance_mm: float = Field(0.001, ge=0.0, le=0.1, description="A wheel profile "
