@@ -1005,22 +1005,34 @@ def hunt_crossley_force(C, pen, rate, chi):
 
 
 @njit(cache=True, inline="always")
-def _get_contact_point(cand, k, lateral, delta, a0, dr, ys, zc, sin_yaw):
+def _get_contact_point(cand, k, lateral, delta, a0, dr, roll_s, sin_yaw):
     """Contact point relative to the wheelset centre (side frame) [m] and the
     rolling radius there.
 
     The wheel centre sits at ``-A sin(yaw)`` (``A`` the half gauge of the
     wheel point, ``a0 + F_YW``; ``sin_yaw`` the sine of the side-frame yaw,
     :func:`_get_wheel_rotation`); the contact-locus point leads it by ``r
-    tan(delta) sin(yaw)`` on running surfaces.  Returns ``(rx, ry, rz, rr)``.
+    tan(delta) sin(yaw)`` on running surfaces.  Across and up, the wheel point
+    at ``A`` along the axle and radius ``r`` below it, with the wheelset's own
+    side-frame roll ``roll_s`` [rad] (positive lifting this side):
+    ``ry = A cos(roll) + r sin(roll)``, ``rz = A sin(roll) - r cos(roll)``.
+    The table's ``F_Y - y``, ``F_Z - zc`` are the same point at the table's
+    rigid roll at that side's shift; on a flexible track the two sides are
+    looked up at different shifts (the rails deflect apart) and the wheelset's
+    roll is not the table's, and that roll's ``A (roll_table - roll)`` in
+    ``rz`` entered the creepages as a rolling-radius error (6.3 mm on the
+    wheel opposite a flanging one at 1.6 mm gauge spread: the steering
+    reversed, issue 8).  Returns ``(rx, ry, rz, rr)``.
     """
     A = a0 + cand[k, F_YW]
     rr = cand[k, F_R] + dr
     rx = -A * sin_yaw
     if not lateral:
         rx += rr * math.tan(delta) * sin_yaw
-    ry = cand[k, F_Y] - ys
-    rz = cand[k, F_Z] - zc
+    cr = math.cos(roll_s)
+    sr = math.sin(roll_s)
+    ry = A * cr + rr * sr
+    rz = A * sr - rr * cr
     return rx, ry, rz, rr
 
 
@@ -1464,13 +1476,13 @@ def contact_forces(q, v, tr, trd, s_ref, V, pos0, geo, ws_body, ws_table, ws_dr,
                 a_ = cand[k, F_A1] * n13
                 b_ = cand[k, F_B1] * n13
                 if bear:
-                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, ys_b,
-                                                        zc_b, sin_yaw)
+                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, roll_s,
+                                                        sin_yaw)
                     xi, eta, phi = _get_creepages(V, Ox, Oy, Oz, vx0_b, vy_b, vz_s, rx, ry,
                                                   rz, cd, sd)
                 else:
-                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, ys,
-                                                        zc, sin_yaw)
+                    rx, ry, rz, rr = _get_contact_point(cand, k, lateral, delta, a0, dr, roll_s,
+                                                        sin_yaw)
                     xi, eta, phi = _get_creepages(V, Ox, Oy, Oz, vx0, vy_s, vz_s, rx, ry, rz,
                                                   cd, sd)
                 C11 = C22 = C23 = C33 = 0.0
