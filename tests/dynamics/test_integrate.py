@@ -56,9 +56,12 @@ def amplitude_ratio(system, V, y0=0.002, seconds=6.0):
 
 def test_disturbance_decays_below_and_grows_above_the_critical_speed(two_axle):
     """The test vehicle (stiff primary suspension, S1002/60E1 1:40) hunts from
-    between 500 and 600 km/h (sweep of benchmarks/critical_speed.py)."""
-    assert amplitude_ratio(two_axle, 300 / 3.6) < 0.5
-    assert amplitude_ratio(two_axle, 700 / 3.6) > 0.9
+    between 175 and 194 km/h (`benchmarks/critical_speed.py --test-vehicle`: amplitude
+    ratio 0.05 at 100 km/h, 0.69 at 175, 1.26 at 194, 2.8 at 250).  Before the contact
+    point was taken at the wheelset's own roll (issue 8) the sweep gave 500-600 km/h on
+    this flexible track: the table's roll at each side's shift reversed the steering."""
+    assert amplitude_ratio(two_axle, 100 / 3.6) < 0.5
+    assert amplitude_ratio(two_axle, 250 / 3.6) > 0.9
 
 
 @pytest.mark.parametrize("radius,V", [(500.0, 20.0), (250.0, 12.0)])
