@@ -404,3 +404,60 @@ def test_no12_switch_rail_is_below_the_wheel_before_takeover():
             assert rails == {"straight_switch"}, (x, w, rails)
         seen |= rails
     assert seen == {"curved_stock", "straight_switch"}
+
+
+#: Worst |z''| [1/m] allowed in the rigid wheel path over the straight switch rail's
+#: take-over (top width 20 .. 85 mm) of the turnouts whose switch rail crosses the band of
+#: the shifted wheelsets' stock-rail paths (C: the default straight-segment table gives
+#: 0.018..0.043, the band tables 0.004..0.010 over y = -4..+4 mm).
+SWITCH_BAND_CURVATURE_MAX = 0.015
+#: The entries with a ``band_switch`` variant and the wheel radius [m] it was derived for
+#: (benchmarks/switch_height_reduction.py band, see their provenance).
+SWITCH_BAND_ENTRIES = {"vampire_1_9_r190": 0.46, "uic60_760_1_15": 0.46,
+                       "cn60_350_1_12": 0.43}
+
+
+def _switch_band_curvature(t, y, radius, step=0.01):
+    """Worst |z''| [1/m] of the 0.03 m mean of the rigid path of an S1002 wheelset of
+    ``radius`` [m] shifted by ``y`` [m], through route, where the straight switch rail's
+    top width is 20 .. 85 mm."""
+    from simcore.contact.geometry import solve_rigid
+    from simcore.contact.wheelset import Wheelset, make_wheel
+    from simcore.profiles.catalogue import get_profile
+
+    wheel = make_wheel(get_profile("S1002"), radius)
+    ws = Wheelset(wheel, wheel)
+    r = t.route("through")
+    toe = r.key_points["switch_toe"]
+    x = np.arange(0.0, 15.0, step)
+    w = np.array([t.model.layout.switch_width("straight", toe + v) for v in x])
+    ss = toe + x[(w >= 0.020) & (w <= 0.085)]
+    z = np.array([solve_rigid(ws, r.section(float(s)), [y], check_clearance=False).zc[0]
+                  for s in ss])
+    zs = np.convolve(z, np.ones(3) / 3.0, mode="valid")
+    return float(np.max(np.abs(zs[2:] - 2 * zs[1:-1] + zs[:-2])) / step ** 2)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("entry", sorted(SWITCH_BAND_ENTRIES))
+@pytest.mark.parametrize("y", [-0.004, 0.0, 0.004])
+def test_switch_takeover_has_no_corner(entry, y):
+    """The straight switch rail of the ``band_switch`` variant of these catalogue
+    turnouts takes the wheel over from the receding curved stock rail without a corner in
+    the wheel path: the rigid path of a wheelset shifted by ``y`` bends by less than
+    SWITCH_BAND_CURVATURE_MAX.  The default straight-segment table (still the entries'
+    default) fails the bound (its take-over is a corner)."""
+    from simcore.turnout.design import DEFAULT_SWITCH_HEIGHT_REDUCTION
+
+    radius = SWITCH_BAND_ENTRIES[entry]
+    t = get_turnout(entry, "band_switch")
+    assert ([tuple(p) for p in t.design.switch_height_reduction]
+            != [tuple(p) for p in DEFAULT_SWITCH_HEIGHT_REDUCTION])
+    c = _switch_band_curvature(t, y, radius)
+    assert c < SWITCH_BAND_CURVATURE_MAX, c
+    if y == 0.0:
+        old = turnout(entry)
+        assert ([tuple(p) for p in old.design.switch_height_reduction]
+                == [tuple(p) for p in DEFAULT_SWITCH_HEIGHT_REDUCTION])
+        c0 = _switch_band_curvature(old, y, radius)
+        assert c0 > SWITCH_BAND_CURVATURE_MAX, c0
