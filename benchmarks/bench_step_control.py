@@ -16,6 +16,12 @@ and ``fixed 0.25 ms``): the largest EN 14363-filtered Q and Y over the wheels, t
 energy per pass (J), the Archard wheel volume, and the largest raw (held) Q with the key
 point it is nearest to.
 
+``--profile-steps`` prints, for each adaptive run, where along the route (bins of the
+vehicle's front position ``s`` [m], from the compiled calls of about ``chunk_time`` each)
+the steps are taken: accepted and rejected steps, step calls, mean and shortest step, and
+which error component limited the accepted steps there (the ``who`` counts of
+``run_chunk_adaptive`` differenced call by call).
+
 ``--diagnose`` (needs the ``fixed 0.125 ms`` variant) also prints, for every other
 variant, the wheel of its largest filtered Y and, at that sample, both runs' wheelset
 lateral position and every patch (normal force, contact angle, penetration, lateral force
@@ -75,6 +81,12 @@ def main() -> None:
     p.add_argument("--force-rtol", type=float, help="numerics.step_force_rtol of the adaptive "
                    "run (0: no contact-force estimate)")
     p.add_argument("--json", help="append one JSON line per run here")
+    p.add_argument("--no-untimed", action="store_true",
+                   help="no untimed first run (the first CPU figures then include compiling "
+                   "and table loading; for --profile-steps)")
+    p.add_argument("--profile-steps", type=float, default=0.0, metavar="BIN_M",
+                   help="print the adaptive runs' steps and limiting error terms in bins "
+                   "of BIN_M metres along the route")
     p.add_argument("--diagnose", action="store_true",
                    help="print where each variant's Y and wear energy differ from fixed 0.125 ms")
     args = p.parse_args()
@@ -107,7 +119,11 @@ def main() -> None:
             return records["last"]
 
         tp._integrate = keep
+    compiled = sc.run_chunk_adaptive
     sc.run_chunk_adaptive = timed(sc.run_chunk_adaptive)
+    calls = []
+    if args.profile_steps > 0:
+        sc.run_chunk_adaptive = profiled(sc.run_chunk_adaptive, calls, compiled.py_func)
     adaptive_extra = {k: v for k, v in (("step_rtol", args.rtol),
                                         ("step_atol_displacement", args.atol_displacement),
                                         ("step_atol_velocity", args.atol_velocity),
@@ -127,7 +143,7 @@ def main() -> None:
             if name.startswith("adaptive"):
                 d["numerics"].update(adaptive_extra)
             cases[name] = TurnoutPassCase.model_validate(d)
-        for name in names:  # untimed: kernels and tables
+        for name in names if not args.no_untimed else ():  # untimed: kernels and tables
             simulate(cases[name], cache_dir=args.cache)
         results = {}
         for r in range(args.rounds):
@@ -142,9 +158,14 @@ def main() -> None:
                 results.setdefault(name, []).append(h)
                 if args.diagnose:
                     records[name] = (records["last"], res)
+                if calls:
+                    print_step_profile(speed, name, calls, args.profile_steps, res)
+                    calls.clear()
                 sc_ = h["step_control"] or {}
                 extra = (f", {sc_.get('accepted_steps')} accepted / "
-                         f"{sc_.get('rejected_steps')} rejected / {sc_.get('step_calls')} "
+                         f"{sc_.get('rejected_steps')} rejected ({sc_.get('rejected_by_force_lag')} "
+                         f"by the force lag, {sc_.get('rejected_by_failure')} failed) / "
+                         f"{sc_.get('step_calls')} "
                          f"step calls, h {sc_.get('smallest_step'):.3g}"
                          f"-{sc_.get('largest_step'):.3g} s, limited by {sc_.get('limited_by')}" if sc_.get("mode") == "adaptive"
                          else f", {h['steps']} steps")
@@ -176,6 +197,86 @@ def main() -> None:
             for name in names:
                 if name != "fixed 0.125 ms":
                     diagnose(speed, name, records[name], records["fixed 0.125 ms"])
+
+
+def profiled(f, calls, py_func):
+    """``f`` (run_chunk_adaptive) recording per call: start and end time [s], the
+    controller's accepted / rejected / step-call counts and the ``who`` counts
+    (module docstring, ``--profile-steps``)."""
+    import inspect
+
+    import numpy as np
+
+    import simcore.dynamics.step_control as sc
+
+    sig = inspect.signature(py_func)
+
+    def g(*a):
+        b = sig.bind(*a).arguments
+        ctrl, who = b["ctrl"], b["who"]
+        before = (ctrl[sc.C_T], ctrl[sc.C_ACCEPTED], ctrl[sc.C_REJECTED], ctrl[sc.C_CALLS],
+                  who.copy())
+        out = f(*a)
+        calls.append({"t0": before[0], "t1": ctrl[sc.C_T], "s_start": b["s_start"],
+                      "V": b["V"], "nb": b["mass"].size, "accepted": ctrl[sc.C_ACCEPTED] - before[1],
+                      "rejected": ctrl[sc.C_REJECTED] - before[2],
+                      "calls": ctrl[sc.C_CALLS] - before[3], "who": who - before[4],
+                      "hmin": float(np.min(b["out_hmin"][b["i_out"]:out[2]]))
+                      if out[2] > b["i_out"] else np.nan})
+        return out
+    return g
+
+
+def _who_label(i, r, k, nb):
+    import simcore.dynamics.step_control as sc
+
+    if i >= nb and r == sc.N_TRACK_STATES:
+        return f"ws{i - nb + 1} force lag"
+    if i >= nb:
+        return f"ws{i - nb + 1} {sc.TRACK_NAMES[r]}{'_v' if k else ''}"
+    return f"body{i} {sc.DOF_NAMES[r]}{'_v' if k else ''}"
+
+
+def print_step_profile(speed, name, calls, bin_m, res) -> None:
+    """The adaptive run's steps in bins of ``bin_m`` [m] of the front position, with the
+    three components that limited most accepted steps there, and the whole run's split
+    between the turnout (switch toe to crossing end) and plain track."""
+    import numpy as np
+
+    kp = {k: float(v) for k, v in res.summary["turnout"].get("key_points", {}).items()
+          if isinstance(v, (int, float))}
+    nb = calls[0]["nb"]
+    bins = {}
+    for c in calls:
+        s_mid = c["s_start"] + c["V"] * 0.5 * (c["t0"] + c["t1"])
+        k = int(np.floor(s_mid / bin_m))
+        b = bins.setdefault(k, {"accepted": 0, "rejected": 0, "calls": 0, "dt": 0.0,
+                                "who": np.zeros_like(c["who"]), "hmin": np.inf})
+        b["accepted"] += c["accepted"]
+        b["rejected"] += c["rejected"]
+        b["calls"] += c["calls"]
+        b["dt"] += c["t1"] - c["t0"]
+        b["who"] += c["who"]
+        b["hmin"] = min(b["hmin"], c["hmin"])
+    print(f"{speed:5.0f} km/h {name}: steps along the route (key points "
+          + ", ".join(f"{k} {v:.1f}" for k, v in sorted(kp.items(), key=lambda kv: kv[1]))
+          + ")", flush=True)
+    total = np.zeros_like(calls[0]["who"])
+    for k in sorted(bins):
+        b = bins[k]
+        total += b["who"]
+        w = b["who"]
+        n = w.sum()
+        top = []
+        for flat in np.argsort(w, axis=None)[::-1][:3]:
+            i, r, kk = np.unravel_index(flat, w.shape)
+            if w[i, r, kk] == 0:
+                break
+            top.append(f"{_who_label(i, r, kk, nb)} {100 * w[i, r, kk] / max(n, 1):.0f}%")
+        hmean = b["dt"] / max(b["accepted"], 1)
+        print(f"    s {k * bin_m:6.1f}-{(k + 1) * bin_m:6.1f} m: {b['accepted']:6.0f} acc "
+              f"{b['rejected']:5.0f} rej {b['calls']:6.0f} calls, h mean {1e3 * hmean:.3f} ms "
+              f"min {1e3 * b['hmin']:.3f} ms; " + ", ".join(top), flush=True)
 
 
 def diagnose(speed, name, run, ref) -> None:
