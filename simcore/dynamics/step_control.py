@@ -142,8 +142,8 @@ FAC_MIN = 0.2
 
 # the controller's state between compiled calls (``ctrl`` array)
 C_T, C_H, C_HPREV, C_HAVE_PREV, C_NEXT, C_ACCEPTED, C_REJECTED, C_REJECTED_LAST, \
-    C_HMIN, C_HMAX, C_ERRMAX, C_CALLS, C_HAVE_PRED = range(13)
-NCTRL = 13
+    C_HMIN, C_HMAX, C_ERRMAX, C_CALLS, C_HAVE_PRED, C_REJ_LAG, C_REJ_FAIL = range(15)
+NCTRL = 15
 
 
 @dataclass
@@ -461,11 +461,14 @@ def run_chunk_adaptive(t_stop, t_sample, i_out, q, v, tr, trd, estate, s_start, 
             if h > dt_min * (1.0 + 1e-9):
                 reject = True
                 h_new = max(dt_min, 0.25 * h)
+                ctrl[C_REJ_FAIL] += 1.0
             else:
                 return status, attempts, i_out
         elif (err > 1.0 or e_lag > 1.0) and h > dt_min * (1.0 + 1e-9):
             reject = True
             h_new = max(dt_min, h * max(FAC_MIN, SAFETY * _shrink(err, e_lag)))
+            if e_lag > 1.0 and e_lag * e_lag >= err:
+                ctrl[C_REJ_LAG] += 1.0
         if reject:
             kn._save_step_state(sq, sv, st, std, se, spk, slast, q, v, tr, trd, estate, wpeak,
                                 wlast)
@@ -643,6 +646,9 @@ def run_adaptive(model, control: StepControl, settings, q, v, tr, trd, estate, s
              "atol_velocity": control.atol_velocity, "force_rtol": control.force_rtol,
              "force_atol": control.force_atol, "dt_min": dt_min, "dt_max": dt_max,
              "accepted_steps": int(ctrl[C_ACCEPTED]), "rejected_steps": int(ctrl[C_REJECTED]),
+             # of those: the force lag set the shorter step / the kernel failed
+             "rejected_by_force_lag": int(ctrl[C_REJ_LAG]),
+             "rejected_by_failure": int(ctrl[C_REJ_FAIL]),
              "step_calls": int(ctrl[C_CALLS]), "substeps": control.substeps,
              "error_bodies": control.norm_bodies,
              "smallest_step": float(ctrl[C_HMIN]) if np.isfinite(ctrl[C_HMIN]) else None,
