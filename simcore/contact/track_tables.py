@@ -96,7 +96,11 @@ FIELD_DTYPE = np.float32
 #: 13: Hertz constants from the transverse curvatures averaged over the patch width;
 #: 14: the movable nose's wing rails raised (wing_raise "movable", cn_no12_movable);
 #:     narrow fixed noses with a planed crown (sections.nose_crown).
-TABLE_FORMAT = 14
+#: 15: (another branch);
+#: 16: sliced parts whose feature counts differ between two slices are interpolated
+#:     on features paired by position (interpolate.match_features), not on their
+#:     ends alone (no hollow between the UK crossing's slices).
+TABLE_FORMAT = 16
 
 
 @dataclass

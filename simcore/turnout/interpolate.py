@@ -13,8 +13,22 @@ CONTACT user guide, slices); this is an independent implementation.
 
 Features used when a file gives none (:func:`auto_features`): the ends of
 the part and the points where the polyline's direction crosses 45 degrees
-(the top edges of gauge faces, flanks and noses); they are only used when
-both sections have the same number of them, otherwise the part's ends alone.
+(the top edges of gauge faces, flanks and noses).  When both sections have
+the same number of them they correspond in order.  Otherwise
+(:func:`match_features`) they are paired by lateral position: the rule is
+that *where both sections have the part, the interpolated section lies
+between them* (no invented hollow or bump).  So a section whose part
+reaches beyond the other's end (laterally, or down a face the other stops
+at) is cut at its point nearest that end (the cut pairs with the end, and
+its overhang shrinks onto the other's end point as ``t`` goes to the other
+section), and inner features pair only
+with a feature of the same kind (turning steep or turning shallow) within
+:data:`FEATURE_MATCH_TOL` laterally, in order; unpaired features are not
+used.  Pairing the part's ends alone instead (the earlier fallback) maps
+arc-length fractions of two parts of different extent onto each other: on
+the measured UK crossing (Crossing_116 to _117, the nose's width 189 ->
+74 mm where the V's second leg leaves the part) it put the top of one on the
+gauge face of the other, a 0.4 mm hollow at mid-interval (C).
 """
 
 from __future__ import annotations
@@ -27,6 +41,12 @@ RESAMPLE_STEP = 0.1e-3
 GROOVE_DEPTH = 0.035
 #: ... or where two consecutive points are farther apart than this [m].
 MAX_POINT_GAP = 0.005
+#: Largest lateral distance [m] of two inner features paired, and largest
+#: distance of two part ends paired as they are, between sections whose
+#: feature counts differ (U: a crossing leg moves about 2 mm laterally per
+#: 17.65 mm slice spacing at 1:9.25; distinct features of one part are 2-3 mm
+#: apart at least, and only features of the same kind pair).
+FEATURE_MATCH_TOL = 0.003
 
 
 def arc_length(y: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -47,6 +67,89 @@ def auto_features(y: np.ndarray, z: np.ndarray) -> np.ndarray:
     cross = np.flatnonzero(steep[1:] != steep[:-1]) + 1  # point index where it changes
     inner = s[cross]
     return np.concatenate([[0.0], inner, [s[-1]]])
+
+
+def _feature_kinds(y, z, s, f):
+    """+1 where the polyline turns steep at arc position ``f``, -1 where it turns
+    shallow (direction before/after the point, sampled 1e-5 m either side)."""
+    eps = 1e-5
+    out = []
+    for q in f:
+        q0, q1 = max(q - eps, 0.0), min(q + eps, s[-1])
+        dy0 = np.interp(q, s, y) - np.interp(q0, s, y)
+        dz0 = np.interp(q, s, z) - np.interp(q0, s, z)
+        dy1 = np.interp(q1, s, y) - np.interp(q, s, y)
+        dz1 = np.interp(q1, s, z) - np.interp(q, s, z)
+        steep0, steep1 = abs(dz0) > abs(dy0), abs(dz1) > abs(dy1)
+        out.append(0 if steep0 == steep1 else (1 if steep1 else -1))
+    return np.array(out)
+
+
+def _nearest_arc(y, z, s, p) -> tuple[float, float]:
+    """Arc position [m] of the point of the polyline nearest to point ``p = (y, z)``,
+    and its distance [m]."""
+    dy, dz = np.diff(y), np.diff(z)
+    l2 = dy * dy + dz * dz
+    w = np.clip(((p[0] - y[:-1]) * dy + (p[1] - z[:-1]) * dz) / np.where(l2 > 0, l2, 1.0),
+                0.0, 1.0)
+    d = np.hypot(y[:-1] + w * dy - p[0], z[:-1] + w * dz - p[1])
+    i = int(np.argmin(d))
+    return float(s[i] + w[i] * (s[i + 1] - s[i])), float(d[i])
+
+
+def match_features(ya, za, yb, zb, tol: float = FEATURE_MATCH_TOL):
+    """Corresponding arc-length features [m] of two polylines with different
+    automatic feature sets (see the module docstring for the rule).
+
+    Both polylines run in the same direction with ``y`` [m] rising overall
+    (gauge side first).  Returns ``(fa, fb)``, same length, non-decreasing,
+    from 0 to each polyline's length; a zero-length piece in one is the other's
+    overhang beyond its end.
+    """
+    ya, za, yb, zb = (np.asarray(v, dtype=float) for v in (ya, za, yb, zb))
+    sa, sb = arc_length(ya, za), arc_length(yb, zb)
+    # common extent: where the two ends are apart, the end that lies nearer the
+    # other polyline is the shorter part's; the other is cut at its nearest point
+    a0 = b0 = 0.0
+    a1, b1 = float(sa[-1]), float(sb[-1])
+    for ia, ib in ((0, 0), (-1, -1)):
+        if np.hypot(ya[ia] - yb[ib], za[ia] - zb[ib]) <= tol:
+            continue
+        qa, da = _nearest_arc(ya, za, sa, (yb[ib], zb[ib]))
+        qb, db = _nearest_arc(yb, zb, sb, (ya[ia], za[ia]))
+        if da <= db:
+            a0, a1 = (qa, a1) if ia == 0 else (a0, qa)
+        else:
+            b0, b1 = (qb, b1) if ib == 0 else (b0, qb)
+    if a1 <= a0 or b1 <= b0:  # no lateral overlap: the ends alone
+        return np.array([0.0, sa[-1]]), np.array([0.0, sb[-1]])
+    fa, fb = auto_features(ya, za)[1:-1], auto_features(yb, zb)[1:-1]
+    margin = 1e-6
+    fa = fa[(fa > a0 + margin) & (fa < a1 - margin)]
+    fb = fb[(fb > b0 + margin) & (fb < b1 - margin)]
+    ka, kb = _feature_kinds(ya, za, sa, fa), _feature_kinds(yb, zb, sb, fb)
+    yfa, yfb = np.interp(fa, sa, ya), np.interp(fb, sb, yb)
+    pa, pb = [a0], [b0]
+    i = j = 0
+    while i < len(fa) and j < len(fb):
+        if abs(yfa[i] - yfb[j]) <= tol and ka[i] == kb[j]:
+            pa.append(float(fa[i]))
+            pb.append(float(fb[j]))
+            i += 1
+            j += 1
+        elif yfa[i] < yfb[j]:
+            i += 1
+        else:
+            j += 1
+    pa.append(a1)
+    pb.append(b1)
+    if a0 > 0 or b0 > 0:
+        pa.insert(0, 0.0)
+        pb.insert(0, 0.0)
+    if a1 < sa[-1] or b1 < sb[-1]:
+        pa.append(float(sa[-1]))
+        pb.append(float(sb[-1]))
+    return np.array(pa), np.array(pb)
 
 
 def resample_pieces(y, z, features, counts):
@@ -74,7 +177,8 @@ def interpolate_polylines(ya, za, yb, zb, t: float, fa=None, fb=None,
     fa, fb : array_like, optional
         Arc-length positions [m] of corresponding features in ``a`` and ``b``
         (same count, increasing, first 0 and last the polyline length).
-        Default: :func:`auto_features` when their counts agree, else the ends.
+        Default: :func:`auto_features` when their counts agree, else
+        :func:`match_features`.
     step : float [m]
         Arc-length spacing of the result (at least 2 points per piece).
 
@@ -83,14 +187,11 @@ def interpolate_polylines(ya, za, yb, zb, t: float, fa=None, fb=None,
     y, z : numpy.ndarray [m]
     """
     ya, za, yb, zb = (np.asarray(v, dtype=float) for v in (ya, za, yb, zb))
-    la = arc_length(ya, za)[-1]
-    lb = arc_length(yb, zb)[-1]
     if fa is None or fb is None:
         fa = auto_features(ya, za)
         fb = auto_features(yb, zb)
         if len(fa) != len(fb):
-            fa = np.array([0.0, la])
-            fb = np.array([0.0, lb])
+            fa, fb = match_features(ya, za, yb, zb)
     fa = np.asarray(fa, dtype=float)
     fb = np.asarray(fb, dtype=float)
     if len(fa) != len(fb) or len(fa) < 2:

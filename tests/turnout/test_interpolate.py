@@ -16,6 +16,7 @@ from simcore.turnout.interpolate import (
     arc_length,
     auto_features,
     interpolate_polylines,
+    match_features,
     split_parts,
 )
 
@@ -71,6 +72,50 @@ def test_explicit_features_are_respected():
     assert s[-1] == pytest.approx(0.15)
     with pytest.raises(ValueError):
         interpolate_polylines(ya, za, yb, zb, 0.5, [0.0, 0.1], fb)
+
+
+def crowned(y0, y1, depth=0.03, radius=0.3, n=200):
+    """A crowned rail head: gauge face at ``y0``, top ``-y**2 / (2 radius)``, field face at ``y1``."""
+    yt = np.linspace(y0, y1, n)
+    zt = -yt ** 2 / (2 * radius)
+    y = np.concatenate([[y0], yt, [y1]])
+    z = np.concatenate([[zt[0] - depth], zt, [zt[-1] - depth]])
+    return y, z
+
+
+def test_a_part_that_loses_a_leg_keeps_its_top_between_the_two():
+    # a: the rail head then a shallow groove and a second leg (as a crossing's V before
+    # the second leg leaves the part); b: the rail head alone.  Their feature counts
+    # differ; the blend of the common head must not dip below both (the ends-only
+    # pairing put a's top on b's gauge face: a hollow of several mm here)
+    yh, zh = crowned(-0.03, 0.035)
+    y2, z2 = crowned(0.06, 0.12)
+    ya = np.concatenate([yh[:-1], [0.035, 0.06], y2[2:]])
+    za = np.concatenate([zh[:-1], [-0.006, -0.006], z2[2:]])
+    yb, zb = crowned(-0.03, 0.035)
+    assert len(auto_features(ya, za)) != len(auto_features(yb, zb))
+    fa, fb = match_features(ya, za, yb, zb)
+    assert len(fa) == len(fb) and np.all(np.diff(fa) >= 0) and np.all(np.diff(fb) >= 0)
+    for t in (0.25, 0.5, 0.75):
+        y, z = interpolate_polylines(ya, za, yb, zb, t)
+        head = (y > -0.029) & (y < 0.034)
+        assert z[head].max() == pytest.approx(0.0, abs=1e-6)
+        # over the common head the blend is the head itself (both sections agree there)
+        assert np.max(np.abs(z[head] + y[head] ** 2 / 0.6)) < 1e-6
+        # a's second leg shrinks onto b's end: nothing of the blend beyond a's extent
+        assert y.max() <= 0.12 + 1e-12
+
+
+def test_a_truncated_face_pairs_with_the_other_sections_corner():
+    # b's measurement stops at the field corner; a goes down its field face 7.5 mm:
+    # the two ends are not the same point, and b's end pairs with a's corner
+    ya, za = crowned(-0.03, 0.035, depth=0.0075)
+    yb, zb = ya[:-1], za[:-1]
+    yb = yb.copy()
+    yb[-1] -= 2e-4  # not exactly the same polyline
+    assert len(auto_features(ya, za)) != len(auto_features(yb, zb))
+    y, z = interpolate_polylines(ya, za, yb, zb, 0.5)
+    assert z.max() == pytest.approx(0.0, abs=1e-6)
 
 
 def test_auto_features_find_the_corners():

@@ -392,11 +392,6 @@ def test_slice_file_interpolation_setting_is_kept(tmp_path):
     assert read_slcs(f, orientation=orient).interpolation == "approximate"
 
 
-@pytest.mark.xfail(strict=True, reason="the feature-aligned interpolation between two UK "
-                   "crossing slices whose part extents differ dips below both (nose at "
-                   "u 1.714..1.732 m, the crossing-side rail at u -0.616..-0.569 m): the "
-                   "contact tables' section between them loses the wheel's nose contact "
-                   "(docs/validation.md, 'Convergence matrix on the rigid track')")
 def test_uk_interpolated_tops_do_not_dip_below_both_neighbouring_slices(build, sc_dir):
     # between two measured slices the interpolated part may not invent a hollow: its
     # top at the interval's midpoint stays within 0.05 mm of the lower slice top
