@@ -97,8 +97,11 @@ FIELD_DTYPE = np.float32
 #: 14: the movable nose's wing rails raised (wing_raise "movable", cn_no12_movable);
 #:     narrow fixed noses with a planed crown (sections.nose_crown);
 #: 15: the fixed crossings' wing raise and nose height reduction derived by the trace
-#:     principle (benchmarks/crossing_transfer.py) in the catalogue entries.
-TABLE_FORMAT = 15
+#:     principle (benchmarks/crossing_transfer.py) in the catalogue entries;
+#: 16: sliced parts whose feature counts differ between two slices are interpolated
+#:     on features paired by position (interpolate.match_features), not on their
+#:     ends alone (no hollow between the UK crossing's slices).
+TABLE_FORMAT = 16
 
 
 @dataclass
