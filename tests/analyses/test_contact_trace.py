@@ -140,11 +140,15 @@ def test_vampire_dip_at_the_nose_transfer(vampire, which):
     assert 0.5e-3 <= dip["depth"] <= 5e-3, dip
     # decimetres: full width at half depth
     assert 0.1 <= dip["extent"] <= 1.0, dip
-    # the wheel is lowest where it leaves the wing rail for the nose, which is
-    # between the nose tip and the nose's full height
-    assert kp["nose_tip"] <= dip["s_min"] <= vampire["full"], (dip, vampire["full"])
+    # the dip lies in the crossing panel, and the wheel moves from the wing rail onto the
+    # nose between the tip and the nose's full height.  (Before the entry's transfer was
+    # designed by the trace principle, benchmarks/crossing_transfer.py, the wheel was lowest
+    # at that hand-over; the raised wing now holds it up to the hand-over and the shallower
+    # lowest point, 0.6-1.4 mm, lies on the wing near the tip.)
+    assert kp["knuckle"] <= dip["s_min"] <= vampire["full"], (dip, vampire["full"])
     t = transfer(rec, "left", "wing", "nose")
-    assert abs(t["s_half"] - dip["s_min"]) <= 0.03
+    # (its half-load point can read a few mm before the tip: the trace's 20 mm sampling)
+    assert kp["nose_tip"] - 0.01 <= t["s_half"] <= vampire["full"], (t, vampire["full"])
     # the other wheel hardly moves
     assert rec["right"]["dips"]["crossing"]["depth"] < 0.2 * dip["depth"]
 
