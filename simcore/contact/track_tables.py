@@ -667,29 +667,10 @@ def _row_candidates(fields, part, zc_tab, roll_tab, side, i, j, fy, out, outpart
     """Candidates of table row i between lateral rows j and j+1; returns (zc, roll).
 
     A slot holding the same contact on both rows is interpolated; otherwise
-    the nearer row's candidate is taken.
+    the nearer row's candidate is taken (an empty slot's NaN fields too).
     """
-    K = fields.shape[3]
-    zc = zc_tab[i, j] + fy * (zc_tab[i, j + 1] - zc_tab[i, j])
-    roll = roll_tab[i, j] + fy * (roll_tab[i, j + 1] - roll_tab[i, j])
-    for k in range(K):
-        p0 = part[side, i, j, k]
-        p1 = part[side, i, j + 1, k]
-        same = (p0 >= 0) and (p1 == p0) and \
-            abs(fields[side, i, j, k, F_YW] - fields[side, i, j + 1, k, F_YW]) <= tol
-        if same:
-            for f in range(NFIELD):
-                a = fields[side, i, j, k, f]
-                b = fields[side, i, j + 1, k, f]
-                out[k, f] = a + fy * (b - a)
-            outpart[k] = p0
-        else:
-            jj = j if fy < 0.5 else j + 1
-            pp = part[side, i, jj, k]
-            outpart[k] = pp
-            for f in range(NFIELD):
-                out[k, f] = fields[side, i, jj, k, f]
-    return zc, roll
+    return _row_candidates_into(fields, part, zc_tab, roll_tab, side, i, j, fy, out,
+                                outpart, tol, True)
 
 
 @njit(cache=True, inline="always")
@@ -701,6 +682,15 @@ def row_candidates_sparse(fields, part, zc_tab, roll_tab, side, i, j, fy, out, o
     of a row are empty (the [VAMPIRE-Turnout] pass's table has 9, of which 2.8 are
     filled on average and 5-8 never), so most of the copying was of empty slots
     (:func:`simcore.dynamics.kernels.lookup_faded_with`)."""
+    return _row_candidates_into(fields, part, zc_tab, roll_tab, side, i, j, fy, out,
+                                outpart, tol, False)
+
+
+@njit(cache=True, inline="always")
+def _row_candidates_into(fields, part, zc_tab, roll_tab, side, i, j, fy, out, outpart, tol,
+                         copy_empty):
+    """The one body of :func:`_row_candidates` (``copy_empty``: an empty slot's fields
+    are copied too) and :func:`row_candidates_sparse` (they are not)."""
     K = fields.shape[3]
     zc = zc_tab[i, j] + fy * (zc_tab[i, j + 1] - zc_tab[i, j])
     roll = roll_tab[i, j] + fy * (roll_tab[i, j + 1] - roll_tab[i, j])
@@ -719,7 +709,7 @@ def row_candidates_sparse(fields, part, zc_tab, roll_tab, side, i, j, fy, out, o
             jj = j if fy < 0.5 else j + 1
             pp = part[side, i, jj, k]
             outpart[k] = pp
-            if pp >= 0:
+            if copy_empty or pp >= 0:
                 for f in range(NFIELD):
                     out[k, f] = fields[side, i, jj, k, f]
     return zc, roll
